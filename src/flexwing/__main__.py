@@ -1,0 +1,3 @@
+from flexwing.cli import main
+
+raise SystemExit(main())

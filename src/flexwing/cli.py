@@ -1,0 +1,63 @@
+"""Command line: thin argparse subcommands, each calling one public function.
+
+Subcommands live in :mod:`flexwing.commands`; each module there has
+``register(subparsers)`` which adds its parser and sets ``func`` (returning an
+exit code).  Exit codes: 0 success, 2 invalid input, 3 solver did not converge.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+COMMAND_MODULES = (
+    "structural",
+    "aero",
+    "aeroelastic",
+    "transient",
+    "reproduce",
+    "sweep",
+    "plotting",
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: exit 2 with the usage line, no traceback
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from flexwing import __version__
+
+    parser = _Parser(prog="flexwing", description="Nonlinear aeroelastic analysis of flexible wings.")
+    parser.add_argument("--version", action="version", version=f"flexwing {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(f"flexwing.commands.{name}")
+        except ModuleNotFoundError as exc:  # a command module not present in this build
+            if exc.name == f"flexwing.commands.{name}":
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from flexwing.errors import FlexwingError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except FlexwingError as exc:
+        print(f"flexwing {args.command}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print(f"flexwing {args.command}: interrupted; finished results were kept.", file=sys.stderr)
+        return 130

@@ -1,0 +1,1 @@
+"""Command-line subcommands (one module per family; see :mod:`flexwing.cli`)."""
