@@ -1,0 +1,108 @@
+"""Newton's method with automatic load stepping and cut-back.
+
+The load factor ``lam`` goes from 0 to 1; each increment is solved by Newton from
+the last converged state.  A step that does not converge (iteration limit, a
+residual that grows without bound, NaN or Inf) is halved, up to ``max_cutbacks``
+times; after a success the increment grows again.  With ``adaptive=False`` the
+given number of equal steps is taken and a failure is final.  The outcome is data
+(:class:`NewtonReport`): converged or not, iterations, residual, load reached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from flexwing.model import Solver
+
+
+@dataclass(frozen=True)
+class NewtonReport:
+    converged: bool
+    iterations: int
+    residual_norm: float
+    load_level: float
+    steps: int
+    message: str = ""
+
+
+@dataclass
+class _Problem:
+    residual: Callable[[Any, float], tuple[np.ndarray, float]]  # (state, lam) -> (R, scale)
+    jacobian: Callable[[Any, float], Any]  # (state, lam) -> sparse matrix
+    update: Callable[[Any, np.ndarray], Any]  # (state, dq) -> state
+    increment_norm: Callable[[np.ndarray], float] | None = None  # dimensionless size of a correction
+
+#: a Newton correction below this (dimensionless) size means round-off has been reached
+INCREMENT_TOL = 1e-10
+
+
+def newton_iterations(problem: _Problem, state, lam: float, options: Solver):
+    """Newton at a fixed load level. Returns (state, converged, iterations, residual_norm)."""
+    R, scale = problem.residual(state, lam)
+    norm = float(np.linalg.norm(R))
+    first = norm
+    tol = options.tolerance * max(scale, 1e-300)
+    for it in range(1, options.max_iterations + 1):
+        if norm <= tol:
+            return state, True, it - 1, norm
+        if not np.isfinite(norm) or norm > 1e8 * max(first, tol):
+            return state, False, it - 1, norm
+        K = problem.jacobian(state, lam)
+        try:
+            dq = spla.splu(K.tocsc()).solve(-R)
+        except RuntimeError:  # singular tangent
+            return state, False, it, norm
+        if not np.all(np.isfinite(dq)):
+            return state, False, it, norm
+        state = problem.update(state, dq)
+        prev = norm
+        R, scale = problem.residual(state, lam)
+        norm = float(np.linalg.norm(R))
+        tol = options.tolerance * max(scale, 1e-300)
+        # stiff (nearly inextensible) sections leave a residual floor of round-off size: accept
+        # when the correction itself is negligible and the residual no longer decreases much
+        if (problem.increment_norm is not None and problem.increment_norm(dq) <= INCREMENT_TOL
+                and np.isfinite(norm) and norm <= 10 * prev):
+            return state, True, it, norm
+    return state, norm <= tol, options.max_iterations, norm
+
+
+def solve_with_load_stepping(problem: _Problem, state0, options: Solver, *, start: float = 0.0):
+    """Continue from ``lam = start`` to 1. Returns (state, NewtonReport) — the last converged state."""
+    lam = start
+    dlam = (1.0 - start) / max(options.load_steps, 1)
+    state = state0
+    total_it = 0
+    steps = 0
+    cutbacks = 0
+    last_norm = 0.0
+    if start >= 1.0:
+        state, ok, it, last_norm = newton_iterations(problem, state, 1.0, options)
+        return state, NewtonReport(ok, it, last_norm, 1.0 if ok else 0.0, 1,
+                                   "" if ok else "Newton did not converge")
+    while lam < 1.0 - 1e-14:
+        target = min(1.0, lam + dlam)
+        trial, ok, it, norm = newton_iterations(problem, state, target, options)
+        total_it += it
+        if ok:
+            state, lam = trial, target
+            steps += 1
+            last_norm = norm
+            if options.adaptive:
+                dlam = min(dlam * (1.5 if it <= 6 else 1.0), 1.0)
+            continue
+        last_norm = norm
+        if not options.adaptive or cutbacks >= options.max_cutbacks:
+            why = "NaN or Inf in the residual" if not np.isfinite(norm) else f"residual {norm:.3e} after {it} iterations"
+            return state, NewtonReport(
+                False, total_it, float(norm), lam, steps,
+                f"Newton did not converge at load level {target:.4g} ({why}); "
+                f"last converged load level {lam:.4g}",
+            )
+        cutbacks += 1
+        dlam *= 0.5
+    return state, NewtonReport(True, total_it, float(last_norm), 1.0, steps, "converged")

@@ -1,0 +1,97 @@
+"""Static equilibrium of the wing: structure under gravity, stores, point loads and,
+when the case flies (speed > 0), steady aerodynamic strip loads on the deformed wing.
+
+Newton with automatic load stepping (:mod:`flexwing.analysis.newton`); the load
+factor scales every load together (gravity, point loads and dynamic pressure).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from flexwing.analysis.newton import _Problem, solve_with_load_stepping
+from flexwing.analysis.system import StructuralSystem
+from flexwing.model import Case, Solver
+from flexwing.results import StaticResult
+
+
+def build_static_system(case: Case, *, speed: float | None = None, linear_structure: bool = False,
+                        aerodynamics: bool = True, gravity: bool = True, beam=None) -> StructuralSystem:
+    """The residual of the static problem at ``speed`` (default: the case's flight speed)."""
+    U = case.flight.speed if speed is None else float(speed)
+    extra = None
+    if aerodynamics and U > 0 and case.flight.density > 0:
+        from flexwing.coupling import StaticAeroLoads
+        from flexwing.structure.mesh import build_beam
+
+        beam = beam if beam is not None else build_beam(case)
+        extra = StaticAeroLoads(case, beam, U)
+    return StructuralSystem(case, beam=beam, extra_loads=extra, linear=linear_structure, gravity=gravity)
+
+
+def solve_static(
+    case: Case,
+    *,
+    speed: float | None = None,
+    linear_structure: bool = False,
+    aerodynamics: bool = True,
+    gravity: bool = True,
+    initial=None,
+    solver: Solver | None = None,
+) -> StaticResult:
+    """Solve the static (aero)elastic equilibrium of ``case``.
+
+    ``initial`` (a previous :class:`StaticResult` on the same mesh) starts Newton at
+    full load from that state — continuation along a path.  Non-convergence is
+    reported on the result (``converged``, ``load_level``, ``message``), not raised.
+    """
+    U = case.flight.speed if speed is None else float(speed)
+    system = build_static_system(case, speed=U, linear_structure=linear_structure,
+                                 aerodynamics=aerodynamics, gravity=gravity,
+                                 beam=initial.beam if initial is not None else None)
+    options = solver or case.solver
+    problem = _Problem(system.residual, system.jacobian, system.update, system.increment_norm)
+    if initial is not None and initial.converged and initial.linear_structure == linear_structure:
+        state, rep = solve_with_load_stepping(problem, initial.state, options, start=1.0)
+        if not rep.converged:  # fall back to a full load-stepped solve from the reference
+            state, rep = solve_with_load_stepping(problem, system.reference_state(), options)
+    else:
+        state, rep = solve_with_load_stepping(problem, system.reference_state(), options)
+    strips = None
+    if system.extra_loads is not None:
+        strips = system.extra_loads.strip_quantities(state)
+    return StaticResult(
+        case=case, beam=system.beam, state=state, speed=U, converged=rep.converged,
+        iterations=rep.iterations, residual_norm=rep.residual_norm, load_level=rep.load_level,
+        message=rep.message, linear_structure=linear_structure, strips=strips,
+    )
+
+
+def static_path(case: Case, speeds, *, linear_structure: bool = False, progress=None) -> list[StaticResult]:
+    """Equilibrium path over ``speeds`` by continuation: each solution starts the next.
+
+    A speed whose continuation step fails is retried in smaller speed increments
+    from the last converged point (cut-back), then from the reference.
+    """
+    import numpy as np
+
+    results: list[StaticResult] = []
+    prev = None
+    for U in np.asarray(speeds, float):
+        res = None
+        if prev is not None and prev.converged:
+            res = solve_static(case, speed=U, linear_structure=linear_structure, initial=prev)
+            if not res.converged:  # cut back: intermediate speeds between prev and U
+                mid = prev
+                for Ui in np.linspace(prev.speed, U, 5)[1:]:
+                    mid = solve_static(case, speed=Ui, linear_structure=linear_structure, initial=mid)
+                    if not mid.converged:
+                        break
+                res = mid if mid.converged and abs(mid.speed - U) < 1e-12 else res
+        if res is None:
+            res = solve_static(case, speed=U, linear_structure=linear_structure)
+        results.append(res)
+        prev = res if res.converged else prev
+        if progress is not None:
+            progress(res)
+    return results

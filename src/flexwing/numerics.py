@@ -1,0 +1,80 @@
+"""Exact sparse Jacobians by complex-step differentiation with column colouring.
+
+For a residual r(d) that is analytic in a perturbation vector d, column j of the
+Jacobian is Im r(i h e_j) / h with an error of order h^2 (h = 1e-30: exact to
+round-off, no subtractive cancellation).  Columns that share no row are
+perturbed together (greedy colouring of the known sparsity pattern), so the cost
+is one complex residual evaluation per colour, independent of the mesh size.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+H = 1e-30
+
+
+@dataclass(frozen=True, eq=False)
+class ColouredPattern:
+    """Sparsity pattern (n_res x n_var) and its column colouring."""
+
+    shape: tuple[int, int]
+    groups: list[np.ndarray]  # columns of each colour
+    rows: list[np.ndarray]  # for each colour: the row of every non-zero in its columns
+    cols: list[np.ndarray]  # for each colour: the column of every non-zero
+
+    @staticmethod
+    def from_pattern(pattern: sp.spmatrix) -> "ColouredPattern":
+        A = sp.csc_matrix(pattern, dtype=bool)
+        A.eliminate_zeros()
+        n = A.shape[1]
+        overlap = (A.T @ A).tocsr()  # columns sharing a row
+        colour = -np.ones(n, int)
+        for j in range(n):
+            nbr = overlap.indices[overlap.indptr[j]:overlap.indptr[j + 1]]
+            used = set(colour[nbr][colour[nbr] >= 0].tolist())
+            c = 0
+            while c in used:
+                c += 1
+            colour[j] = c
+        groups, rows, cols = [], [], []
+        for c in range(colour.max() + 1 if n else 0):
+            g = np.flatnonzero(colour == c)
+            sub = A[:, g].tocoo()
+            groups.append(g)
+            rows.append(sub.row)
+            cols.append(g[sub.col])
+        return ColouredPattern(A.shape, groups, rows, cols)
+
+    @property
+    def n_colours(self) -> int:
+        return len(self.groups)
+
+
+def cs_jacobian(fun, pattern: ColouredPattern, dtype=float) -> sp.csc_matrix:
+    """Sparse Jacobian of ``fun`` (complex vector of length n_var -> vector) at 0."""
+    n_res, n_var = pattern.shape
+    data, rr, cc = [], [], []
+    for g, r, c in zip(pattern.groups, pattern.rows, pattern.cols):
+        d = np.zeros(n_var, complex)
+        d[g] = 1j * H
+        out = np.asarray(fun(d)).imag / H
+        data.append(out[r])
+        rr.append(r)
+        cc.append(c)
+    if not data:
+        return sp.csc_matrix(pattern.shape)
+    return sp.csc_matrix((np.concatenate(data), (np.concatenate(rr), np.concatenate(cc))), shape=pattern.shape)
+
+
+def fd_jacobian(fun, n_var: int, step: float = 1e-6) -> np.ndarray:
+    """Dense central finite-difference Jacobian at 0 (for verification in tests)."""
+    cols = []
+    for j in range(n_var):
+        d = np.zeros(n_var)
+        d[j] = step
+        cols.append((np.asarray(fun(d)).real - np.asarray(fun(-d)).real) / (2 * step))
+    return np.stack(cols, axis=1)

@@ -1,0 +1,202 @@
+"""Geometrically exact (special Cosserat / Simo-Reissner) beam: strains and nodal forces.
+
+Symbols (seed paper Eqs. 1-3; Simo & Vu-Quoc 1986; Crisfield & Jelenić 1999):
+
+- ``x``        nodal positions of the elastic line, ``(n_node, 3)``
+- ``p``        nodal rotations as unit quaternions relative to the reference, ``(n_node, 4)``;
+               the section frame at node i of element e is ``Lambda_i = R(p_i) E_e``
+- ``psi``      relative rotation vector of an element, ``exp(hat psi) = Lambda_1^T Lambda_2``
+               (material, frame 1): the rotation is interpolated objectively, and the
+               element's frame at its midpoint is ``Lambda_m = Lambda_1 exp(hat psi / 2)``
+- ``Gamma``    force strains ``Lambda_m^T x' - e2`` (chordwise shear, stretch, vertical shear)
+- ``kappa``    moment strains ``psi / L0`` (flap bending, twist, lag bending)
+- ``n, m``     material stress resultants ``[n, m] = C [Gamma, kappa]``
+
+Each element is integrated at one point (its midpoint), which is free of shear
+locking.  Nodal forces are the exact first variation of the strain energy under
+spatial spins ``delta Lambda_i = hat(delta theta_i) Lambda_i``:
+
+    delta Gamma = Lambda_m^T (delta x' + x' x delta theta_m)
+    delta theta_m = delta theta_1 + 1/2 Lambda_1 J_l(psi/2) J_l(psi)^-1 Lambda_1^T (delta theta_2 - delta theta_1)
+    delta kappa = J_l(psi)^-1 Lambda_1^T (delta theta_2 - delta theta_1) / L0
+
+All of it is analytic, so tangents are taken by complex step (exact to round-off).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexwing.structure.mesh import BeamModel
+from flexwing.structure.rotations import (
+    J_l,
+    J_l_inv,
+    cross,
+    matTvec,
+    matvec,
+    quat_conj,
+    quat_first_order,
+    quat_from_rotvec,
+    quat_mul,
+    quat_sqrt,
+    quat_to_matrix,
+    rotvec_from_quat,
+)
+
+E2 = np.array([0.0, 1.0, 0.0])
+
+
+@dataclass(frozen=True, eq=False)
+class BeamState:
+    """Configuration of the beam: positions and nodal rotations (quaternions, relative to reference)."""
+
+    x: np.ndarray
+    p: np.ndarray
+
+    @staticmethod
+    def reference(beam: BeamModel) -> "BeamState":
+        p = np.zeros((beam.n_node, 4))
+        p[:, 0] = 1.0
+        return BeamState(beam.X0.copy(), p)
+
+    def perturbed(self, delta: np.ndarray) -> "BeamState":
+        """The state moved by ``delta`` (n_node, 6) = [dx, spin] to first order (complex step)."""
+        return BeamState(self.x + delta[:, :3], quat_mul(quat_first_order(delta[:, 3:]), self.p))
+
+    def updated(self, delta: np.ndarray) -> "BeamState":
+        """The state moved by a finite increment (exponential map for the spins)."""
+        p = quat_mul(quat_from_rotvec(delta[:, 3:]), self.p)
+        p /= np.linalg.norm(p, axis=1)[:, None]
+        return BeamState(self.x + delta[:, :3], p)
+
+    def rotation(self) -> np.ndarray:
+        """Nodal rotation tensors relative to the reference, (n_node, 3, 3)."""
+        return quat_to_matrix(self.p)
+
+
+@dataclass(frozen=True, eq=False)
+class ElementKinematics:
+    Lambda_1: np.ndarray  # (n_elem, 3, 3)
+    Lambda_m: np.ndarray  # (n_elem, 3, 3)
+    psi: np.ndarray  # (n_elem, 3)
+    dx: np.ndarray  # (n_elem, 3) x2 - x1
+    Gamma: np.ndarray  # (n_elem, 3)
+    kappa: np.ndarray  # (n_elem, 3)
+    q_m: np.ndarray  # (n_elem, 4) midpoint frame quaternion (global)
+
+
+def kinematics(beam: BeamModel, state: BeamState) -> ElementKinematics:
+    i1, i2 = beam.conn[:, 0], beam.conn[:, 1]
+    q1 = quat_mul(state.p[i1], beam.E_quat)
+    q2 = quat_mul(state.p[i2], beam.E_quat)
+    q_r = quat_mul(quat_conj(q1), q2)
+    q_r = np.where(q_r[:, :1].real < 0, -q_r, q_r)
+    psi = rotvec_from_quat(q_r)
+    q_m = quat_mul(q1, quat_sqrt(q_r))
+    Lambda_1 = quat_to_matrix(q1)
+    Lambda_m = quat_to_matrix(q_m)
+    dx = state.x[i2] - state.x[i1]
+    Gamma = matTvec(Lambda_m, dx) / beam.L0[:, None] - E2
+    kappa = psi / beam.L0[:, None]
+    return ElementKinematics(Lambda_1, Lambda_m, psi, dx, Gamma, kappa, q_m)
+
+
+def strains(beam: BeamModel, state: BeamState) -> np.ndarray:
+    """Generalised strains [Gamma, kappa] of every element, (n_elem, 6)."""
+    k = kinematics(beam, state)
+    return np.concatenate((k.Gamma, k.kappa), axis=1)
+
+
+def internal_forces(beam: BeamModel, state: BeamState) -> np.ndarray:
+    """Nodal internal forces [force, moment] in global axes, (n_node, 6)."""
+    k = kinematics(beam, state)
+    eps = np.concatenate((k.Gamma, k.kappa), axis=1)
+    sigma = np.einsum("eij,ej->ei", beam.C, eps)
+    n, m = sigma[:, :3], sigma[:, 3:]
+    N = matvec(k.Lambda_m, n)
+    c = cross(N, k.dx)
+    Jinv = J_l_inv(k.psi)
+    A = J_l(0.5 * k.psi) @ Jinv
+    g = 0.5 * matvec(k.Lambda_1, matTvec(A, matTvec(k.Lambda_1, c)))
+    Ms = matvec(k.Lambda_1, matTvec(Jinv, m))
+    f = np.zeros((beam.n_node, 6), dtype=np.result_type(N, float))
+    i1, i2 = beam.conn[:, 0], beam.conn[:, 1]
+    # one element per node pair in sequence: index-add with np.add.at (complex-safe)
+    np.add.at(f, (i1, slice(0, 3)), -N)
+    np.add.at(f, (i2, slice(0, 3)), N)
+    np.add.at(f, (i1, slice(3, 6)), c - g - Ms)
+    np.add.at(f, (i2, slice(3, 6)), g + Ms)
+    return f
+
+
+def strain_energy(beam: BeamModel, state: BeamState) -> complex:
+    eps = strains(beam, state)
+    return 0.5 * np.einsum("e,ei,eij,ej->", beam.L0, eps, beam.C, eps)
+
+
+def nodal_inertia(beam: BeamModel, state: BeamState):
+    """Current first moments and inertia tensors of the lumped nodal bodies (global axes)."""
+    R = state.rotation()
+    S = matvec(R, beam.S)
+    J = R @ beam.J @ np.swapaxes(R, -1, -2)
+    return S, J
+
+
+def external_forces(beam: BeamModel, state: BeamState, *, gravity_scale: float = 1.0, load_scale: float = 1.0) -> np.ndarray:
+    """Gravity on the lumped bodies and the prescribed point loads, (n_node, 6)."""
+    f = np.zeros((beam.n_node, 6), dtype=np.result_type(state.x, state.p, float))
+    if gravity_scale != 0.0 and np.any(beam.gravity):
+        g = gravity_scale * beam.gravity
+        S, _ = nodal_inertia(beam, state)
+        f[:, :3] += beam.mass[:, None] * g
+        f[:, 3:] += cross(S, np.broadcast_to(g, S.shape))
+    if load_scale != 0.0 and beam.load_node.size:
+        R = state.rotation()[beam.load_node]
+        F = np.where(beam.load_follower[:, None], matvec(R, beam.load_force), beam.load_force)
+        M = np.where(beam.load_follower[:, None], matvec(R, beam.load_moment), beam.load_moment)
+        np.add.at(f, (beam.load_node, slice(0, 3)), load_scale * F)
+        np.add.at(f, (beam.load_node, slice(3, 6)), load_scale * M)
+    return f
+
+
+def mass_matrix_blocks(beam: BeamModel, state: BeamState) -> np.ndarray:
+    """Nodal 6x6 mass blocks [[m I, -hat(S)], [hat(S), J]] about the current state, (n_node, 6, 6).
+
+    From the inertia force m a + alpha x S + ... and moment S x a + J alpha + ... of
+    a rigid body whose mass centre is at S/m from the node.
+    """
+    from flexwing.structure.rotations import skew
+
+    S, J = nodal_inertia(beam, state)
+    M = np.zeros((beam.n_node, 6, 6))
+    M[:, range(3), range(3)] = beam.mass[:, None]
+    M[:, :3, 3:] = -skew(S)
+    M[:, 3:, :3] = skew(S)
+    M[:, 3:, 3:] = J
+    return M
+
+
+def section_twist(beam: BeamModel, state: BeamState, node: int | None = None) -> float:
+    """Nose-up rotation (rad) of a node's section about its own deformed spanwise axis.
+
+    The reference section frame is carried to the deformed spanwise direction by the
+    smallest rotation (about s0 x s); the twist is the angle, about s, from the chord
+    axis so carried to the deformed chord axis.  Bending alone gives zero twist.
+    """
+    node = beam.tip_node if node is None else node
+    e = min(max(node - 1, 0), beam.n_elem - 1)
+    E = beam.E[e]
+    F = quat_to_matrix(np.asarray(state.p[node]).real) @ E
+    s0, s = E[:, 1], F[:, 1]
+    axis = np.cross(s0, s)
+    sin_a, cos_a = np.linalg.norm(axis), float(s0 @ s)
+    if sin_a < 1e-14:
+        Q = np.eye(3)
+    else:
+        from flexwing.structure.rotations import rotation_about
+
+        Q = rotation_about(axis, np.arctan2(sin_a, cos_a))
+    c_ref, c = Q @ E[:, 0], F[:, 0]
+    return float(np.arctan2(np.cross(c_ref, c) @ s, c_ref @ c))
