@@ -37,7 +37,7 @@ class _Problem:
     increment_norm: Callable[[np.ndarray], float] | None = None  # dimensionless size of a correction
 
 #: a Newton correction below this (dimensionless) size means round-off has been reached
-INCREMENT_TOL = 1e-10
+INCREMENT_TOL = 1e-8
 
 
 def newton_iterations(problem: _Problem, state, lam: float, options: Solver):
