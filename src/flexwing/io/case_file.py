@@ -22,13 +22,13 @@ import tomllib
 import warnings
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union, get_args, get_origin
+from typing import Any, Literal, get_args, get_origin
 
 import annotated_types as at
 from pydantic import BaseModel, ValidationError
 
 from flexwing.errors import InputError
-from flexwing.io.schema import NO_VALUE, TABLES, CaseDocument, did_you_mean, suspicious_values
+from flexwing.io.schema import NO_VALUE, TABLES, CaseDocument, did_you_mean, range_text, suspicious_values, unwrap
 from flexwing.model import Aero, Case, Damping, Flight, PointLoad, Section, Solver, Store, Wing
 
 __all__ = ["CaseError", "CaseWarning", "case_to_toml", "load_case", "loads_case", "set_case_value",
@@ -259,21 +259,6 @@ def _dotted(loc) -> str:
     return out
 
 
-def _unwrap(ann):
-    """(bare type, constraint metadata) of an annotation: strips Optional and Annotated."""
-    meta = []
-    while True:
-        origin = get_origin(ann)
-        if origin is Annotated:
-            ann, *extra = get_args(ann)
-            for m in extra:
-                meta.extend(getattr(m, "metadata", [m]))
-        elif origin is Union:
-            ann = next(a for a in get_args(ann) if a is not type(None))
-        else:
-            return ann, meta
-
-
 @dataclass
 class _Where:
     """What the schema says about a location: the table that owns the key and the key's type."""
@@ -300,33 +285,13 @@ def _resolve(loc) -> _Where:
             field = bare.model_fields.get(part)
             if field is None:
                 return _Where(owner=bare, name=part)
-            inner, meta = _unwrap(field.annotation)
+            inner, meta = unwrap(field.annotation)
             where = _Where(owner=bare, name=part, field=field, bare=inner, meta=list(field.metadata) + meta)
         else:
             args = get_args(bare)
-            inner, meta = _unwrap(args[0]) if get_origin(bare) is list and args else (None, [])
+            inner, meta = unwrap(args[0]) if get_origin(bare) is list and args else (None, [])
             where = _Where(owner=where.owner, name=where.name, field=where.field, bare=inner, meta=meta)
     return where
-
-
-def _range_text(meta) -> str:
-    lo = hi = None
-    for m in meta:
-        if isinstance(m, at.Gt):
-            lo = ("(", m.gt)
-        elif isinstance(m, at.Ge):
-            lo = ("[", m.ge)
-        elif isinstance(m, at.Lt):
-            hi = (")", m.lt)
-        elif isinstance(m, at.Le):
-            hi = ("]", m.le)
-    if lo and hi:
-        return f"in {lo[0]}{lo[1]:g}, {hi[1]:g}{hi[0]}"
-    if lo:
-        return f"{'>' if lo[0] == '(' else '>='} {lo[1]:g}"
-    if hi:
-        return f"{'<' if hi[0] == ')' else '<='} {hi[1]:g}"
-    return ""
 
 
 def _lengths(meta) -> tuple[int | None, int | None]:
@@ -339,7 +304,7 @@ def _expected(bare) -> str:
     if isinstance(bare, type) and issubclass(bare, BaseModel):
         return "a table"
     if get_origin(bare) is list:
-        item, _ = _unwrap(get_args(bare)[0])
+        item, _ = unwrap(get_args(bare)[0])
         return "an array of tables" if isinstance(item, type) and issubclass(item, BaseModel) else "an array"
     if get_origin(bare) is Literal:
         return "one of " + ", ".join(f'"{a}"' for a in get_args(bare))
@@ -421,7 +386,7 @@ def _problem(err: dict, lines: dict[str, int]) -> Problem:
         message = f"expected {expected}{unit}, got {_kind(value)}"
         hint = _type_hint(where, value, expected)
     elif kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
-        message = f"must be {_range_text(where.meta) or err['msg']}{unit}"
+        message = f"must be {range_text(where.meta) or err['msg']}{unit}"
     elif kind == "finite_number":
         message = f"must be a finite number{unit}"
     elif kind in ("too_short", "too_long"):
@@ -581,7 +546,8 @@ def _string(s: str) -> str:
     return '"' + "".join(out) + '"'
 
 
-def _value(v, *, inline: bool = False) -> str:
+def toml_value(v, *, inline: bool = False) -> str:
+    """A Python value written as TOML (``inline``: arrays on one line)."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, numbers.Integral):
@@ -591,11 +557,11 @@ def _value(v, *, inline: bool = False) -> str:
     if isinstance(v, str):
         return _string(v)
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{_key(k)} = {_value(x, inline=True)}" for k, x in v.items() if x is not None) + "}"
+        return "{" + ", ".join(f"{_key(k)} = {toml_value(x, inline=True)}" for k, x in v.items() if x is not None) + "}"
     if isinstance(v, (list, tuple)):
         if not inline and v and all(isinstance(x, (list, tuple)) for x in v):  # matrix, points: a row a line
-            return "[\n" + "".join(f"    {_value(x, inline=True)},\n" for x in v) + "]"
-        return "[" + ", ".join(_value(x, inline=True) for x in v) + "]"
+            return "[\n" + "".join(f"    {toml_value(x, inline=True)},\n" for x in v) + "]"
+        return "[" + ", ".join(toml_value(x, inline=True) for x in v) + "]"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 
@@ -605,21 +571,21 @@ def _is_table_array(v) -> bool:
 
 def _dumps(doc: dict) -> str:
     """TOML for a document of scalars, tables and arrays of tables (deeper tables inline)."""
-    out = [f"{_key(k)} = {_value(v)}" for k, v in doc.items()
+    out = [f"{_key(k)} = {toml_value(v)}" for k, v in doc.items()
            if v is not None and not isinstance(v, dict) and not _is_table_array(v)]
     for k, v in doc.items():
         entries = [v] if isinstance(v, dict) else v if _is_table_array(v) else []
         for entry in entries:
             out += ["", f"[{_key(k)}]" if isinstance(v, dict) else f"[[{_key(k)}]]"]
-            out += [f"{_key(kk)} = {_value(vv)}" for kk, vv in entry.items() if vv is not None]
+            out += [f"{_key(kk)} = {toml_value(vv)}" for kk, vv in entry.items() if vv is not None]
     return "\n".join(out).lstrip("\n") + "\n"
 
 
 def _show(value, limit: int = 40) -> str:
     """A value as written in TOML, shortened to about ``limit`` characters."""
     try:
-        text = _value(value[:8], inline=True)[:-1] + ", ...]" if isinstance(value, list) and len(value) > 8 \
-            else _value(value, inline=True)
+        text = toml_value(value[:8], inline=True)[:-1] + ", ...]" if isinstance(value, list) and len(value) > 8 \
+            else toml_value(value, inline=True)
     except (TypeError, RecursionError):
         text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any, Iterator, Literal, Optional
+from typing import Annotated, Any, Iterator, Literal, Optional, Union, get_args, get_origin
+
+import annotated_types as at
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
@@ -184,7 +186,7 @@ class StoreTable(Table):
     offset: Vec2 = key("centre of mass [aft of the elastic axis, above it]", [0.0, 0.0], unit="m")
     inertia: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] = key(
         "moments of inertia about the store's centre of mass, about section axes [x chordwise, y spanwise, "
-        "z vertical]", [0.0, 0.0, 0.0], unit="kg m^2", allowed_text="each >= 0")
+        "z vertical]", [0.0, 0.0, 0.0], unit="kg m^2")
 
 
 class LoadTable(Table):
@@ -336,6 +338,42 @@ TABLES = {
 }
 
 
+def unwrap(ann):
+    """(bare type, constraint metadata) of an annotation: strips Optional and Annotated."""
+    meta = []
+    while True:
+        origin = get_origin(ann)
+        if origin is Annotated:
+            ann, *extra = get_args(ann)
+            for m in extra:
+                meta.extend(getattr(m, "metadata", [m]))
+        elif origin is Union:
+            ann = next(a for a in get_args(ann) if a is not type(None))
+        else:
+            return ann, meta
+
+
+def range_text(meta) -> str:
+    """The range the annotated-types constraints in ``meta`` allow: "> 0", "in [0, 1)"."""
+    lo = hi = None
+    for m in meta:
+        if isinstance(m, at.Gt):
+            lo = ("(", m.gt)
+        elif isinstance(m, at.Ge):
+            lo = ("[", m.ge)
+        elif isinstance(m, at.Lt):
+            hi = (")", m.lt)
+        elif isinstance(m, at.Le):
+            hi = ("]", m.le)
+    if lo and hi:
+        return f"in {lo[0]}{lo[1]:g}, {hi[1]:g}{hi[0]}"
+    if lo:
+        return f"{'>' if lo[0] == '(' else '>='} {lo[1]:g}"
+    if hi:
+        return f"{'<' if hi[0] == ')' else '<='} {hi[1]:g}"
+    return ""
+
+
 def did_you_mean(word: str, choices) -> str | None:
     """``"did you mean `x`?"`` for the closest of ``choices`` (case-insensitive), or None."""
     import difflib
@@ -353,7 +391,7 @@ def did_you_mean(word: str, choices) -> str | None:
 def _check_flight(doc: CaseDocument) -> Iterator[tuple[str, str]]:
     """flight.root_aoa_deg: 0 < |value| < 0.5 (looks like radians) or |value| > 30;
     flight.density: nonzero and below 0.01 or above 1.5 kg/m^3; flight.speed: above 340 m/s;
-    flight.gravity: nonzero and below 1 or above 30 m/s^2."""
+    flight.gravity: nonzero and below 1 or above 30 m/s^2"""
     f = doc.flight
     a = f.root_aoa_deg
     if 0 < abs(a) < 0.5:
@@ -373,8 +411,9 @@ def _check_flight(doc: CaseDocument) -> Iterator[tuple[str, str]]:
 
 
 def _check_sections(doc: CaseDocument) -> Iterator[tuple[str, str]]:
-    """section: radius of gyration sqrt(inertia_twist / mass) larger than the chord; scalars that
-    differ from the diagonal of a given stiffness matrix (the matrix wins)."""
+    """section.inertia_twist: radius of gyration sqrt(inertia_twist / mass) larger than the chord;
+    section.GJ, EI_flap, EI_lag, EA, GA_chord, GA_flap: differs from the diagonal of a given
+    stiffness matrix (the matrix is used)"""
     tables = [("section", doc.section)] if doc.section else [(f"sections[{i}]", s) for i, s in
                                                              enumerate(doc.sections or ())]
     for name, s in tables:
@@ -391,8 +430,9 @@ def _check_sections(doc: CaseDocument) -> Iterator[tuple[str, str]]:
 
 
 def _check_stores_and_loads(doc: CaseDocument) -> Iterator[tuple[str, str]]:
-    """store: at the clamped root (eta = 0); offset more than 5 chords; inertia that breaks the
-    triangle inequality (I_x + I_y >= I_z and permutations).  load: at the root; all zero."""
+    """store[].eta: 0 (at the clamped root); store[].offset: more than 5 chords from the elastic
+    axis; store[].inertia: breaks the triangle inequality (I_x + I_y >= I_z and permutations);
+    load[].eta: 0 (at the clamped root); load[]: force and moment both zero"""
     chord = doc.section.chord if doc.section else max(s.chord for s in doc.sections)
     for i, st in enumerate(doc.store):
         if st.eta == 0:
@@ -413,7 +453,7 @@ def _check_stores_and_loads(doc: CaseDocument) -> Iterator[tuple[str, str]]:
 
 def _check_wing_and_damping(doc: CaseDocument) -> Iterator[tuple[str, str]]:
     """wing.elements: fewer than the reference-line segments, or above 1000; wing.reference_line:
-    tip not at larger y than the root; damping.ratios: a ratio above 0.2."""
+    the tip not at a larger y than the root; damping.ratios: a ratio above 0.2"""
     w = doc.wing
     if w.reference_line is not None:
         if w.elements < len(w.reference_line) - 1:

@@ -1,0 +1,117 @@
+"""``flexwing check CASE [--json]``: validate a case file and print a short summary.
+
+Exit code 0 when the case is valid (warnings are printed to stderr), 2 when it is not (the
+error names every offending key).  With ``--json`` the summary, or the list of problems, is
+printed to stdout as JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from dataclasses import asdict
+
+from flexwing.errors import InputError
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("check", help="validate a case file and print a summary",
+                              description="Validate a case file (TOML) and print a short summary of it.")
+    p.add_argument("case", metavar="CASE", help="case file, or the name of a shipped case (e.g. tang_dowell_store)")
+    p.add_argument("--json", action="store_true", help="print the summary (or the problems) as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from flexwing.io.case_file import CaseError, CaseWarning, load_case
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CaseWarning)
+        try:
+            case = load_case(args.case)
+        except InputError as exc:
+            if args.json:
+                problems = exc.problems if isinstance(exc, CaseError) else ()
+                listed = [{"key": p.key, "line": p.line, "message": p.message, "hint": p.hint} for p in problems]
+                print(json.dumps({"valid": False, "case": str(args.case), "problems": listed or
+                                  [{"key": exc.key, "line": None, "message": str(exc), "hint": exc.hint}]}, indent=2))
+            raise
+    found = [w.message for w in caught if issubclass(w.category, CaseWarning)]
+    for w in caught:
+        if not issubclass(w.category, CaseWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    for message in found:
+        print(f"flexwing check: warning: {message}", file=sys.stderr)
+    summary = summarise(case)
+    if args.json:
+        summary = {"valid": True, "case": str(args.case)} | summary | {
+            "warnings": [{"key": m.key, "message": str(m)} for m in found]}
+        print(json.dumps(summary, indent=2))
+    else:
+        print(format_summary(summary, str(args.case), len(found)))
+    return 0
+
+
+def summarise(case) -> dict:
+    """The facts ``check`` reports about a valid case, as plain data."""
+    wing = case.wing
+    sections = wing.sections
+    straight = len(wing.reference_line) == 2
+    return {
+        "title": case.title,
+        "span": wing.span,
+        "reference_line": [list(p) for p in wing.reference_line],
+        "straight": straight,
+        "elements": wing.elements,
+        "sections": [{"eta": s.eta, "chord": s.chord, "GJ": s.GJ, "EI_flap": s.EI_flap, "EI_lag": s.EI_lag,
+                      "mass": s.mass, "stiffness_matrix": s.stiffness is not None} for s in sections],
+        "stores": [asdict(s) for s in case.stores],
+        "loads": [asdict(ld) for ld in case.loads],
+        "flight": asdict(case.flight),
+        "damping": asdict(case.damping),
+        "aero": {"airfoil": case.aero.airfoil, "model": case.aero.model, "constants": dict(case.aero.constants)},
+        "solver": asdict(case.solver),
+    }
+
+
+def _g(x) -> str:
+    return f"{x:g}"
+
+
+def format_summary(s: dict, name: str, n_warnings: int) -> str:
+    secs = s["sections"]
+    first = secs[0]
+    if len(secs) == 1:
+        sec = "uniform"
+    else:
+        sec = f"{len(secs)} stations (eta " + ", ".join(_g(x["eta"]) for x in secs) + "), root"
+    sec += (f": chord {_g(first['chord'])} m, GJ {_g(first['GJ'])}, EI_flap {_g(first['EI_flap'])}, "
+            f"EI_lag {_g(first['EI_lag'])} N m^2, {_g(first['mass'])} kg/m")
+    if any(x["stiffness_matrix"] for x in secs):
+        sec += ", full stiffness matrix"
+    stores = "; ".join(f"{_g(st['mass'])} kg at eta {_g(st['eta'])}" for st in s["stores"]) or "none"
+    loads = "; ".join(f"{'follower' if ld['follower'] else 'fixed'} F={list(ld['force'])} N "
+                      f"M={list(ld['moment'])} N m at eta {_g(ld['eta'])}" for ld in s["loads"]) or "none"
+    f, d, a = s["flight"], s["damping"], s["aero"]
+    damping = []
+    if d["ratios"]:
+        damping.append("ratios " + ", ".join(_g(z) for z in d["ratios"]))
+    if d["rayleigh_mass"] or d["rayleigh_stiffness"]:
+        damping.append(f"Rayleigh {_g(d['rayleigh_mass'])} 1/s, {_g(d['rayleigh_stiffness'])} s")
+    constants = ", ".join(f"{k} {_g(v)}" for k, v in a["constants"].items())
+    rows = [
+        ("wing", f"{'straight' if s['straight'] else str(len(s['reference_line']) - 1) + ' segments'}, "
+                 f"span {_g(s['span'])} m, {s['elements']} elements"),
+        ("sections", sec),
+        ("stores", f"{len(s['stores'])}: {stores}" if s["stores"] else stores),
+        ("loads", f"{len(s['loads'])}: {loads}" if s["loads"] else loads),
+        ("flight", f"speed {_g(f['speed'])} m/s, density {_g(f['density'])} kg/m^3, root AoA "
+                   f"{_g(f['root_aoa_deg'])} deg, gravity {_g(f['gravity']) + ' m/s^2' if f['gravity'] else 'off'}"),
+        ("aero", f"{a['airfoil']}, {a['model']}" + (f" ({constants})" if constants else "")),
+        ("damping", "; ".join(damping) or "none"),
+    ]
+    lines = [s["title"] or "(untitled case)", f"  {'file':<9} {name}"]
+    lines += [f"  {k:<9} {v}" for k, v in rows]
+    lines.append(f"valid ({n_warnings} warning{'s' if n_warnings != 1 else ''})" if n_warnings else "valid")
+    return "\n".join(lines)
