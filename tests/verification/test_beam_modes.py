@@ -53,9 +53,10 @@ def test_tang_dowell_table1_without_store():
 
 
 def test_tang_dowell_with_tip_store_near_seed_model():
-    # seed Table 1 NL-model column with the tip store (within 5%; see the issue note for why
-    # it differs: the seed's store inertia axes are not stated)
-    r = solve_modes(tang_dowell(n=60, store=True), n=6, undeformed=True)
+    # seed Table 1 NL-model column with the tip store, about the gravity-deformed equilibrium
+    # (the seed's model is prestressed by the weight); within 5%: the seed does not state the
+    # axes of the store's inertia, and its model column differs from its experiment by up to 12%
+    r = solve_modes(tang_dowell(n=60, store=True, gravity=9.80665), n=6)
     seed = {("flap", 1): 2.316, ("flap", 2): 18.096, ("flap", 3): 54.769, ("lag", 1): 14.362, ("twist", 1): 23.833}
     for (kind, order), f in seed.items():
         assert r.first(kind, order).frequency_hz == pytest.approx(f, rel=0.05)

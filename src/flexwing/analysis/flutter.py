@@ -1,0 +1,315 @@
+"""Frequencies and damping versus airspeed, flutter and divergence, by the seed's four approaches.
+
+One function, one argument for the approach (seed §V):
+
+- ``linear``       no prestress: the undeformed wing, gravity off, aerodynamics linearised
+                   about it;
+- ``self-weight``  prestress from the weight of wing and stores only (equilibrium at U = 0);
+- ``nonlinear``    the nonlinear static aeroelastic equilibrium at each speed, then the
+                   eigenvalues about it;
+- ``incremental``  the equilibrium frozen at a speed U0; only the aerodynamics follow U.
+
+Modes are followed across speeds by eigenvector correlation (MAC of the structural
+part, assignment by the Hungarian method), not by sorting frequencies.  Flutter is
+the first crossing of the imaginary axis by an oscillatory branch, divergence that
+of a real eigenvalue; each crossing is refined by the Illinois (regula falsi)
+method to the requested speed tolerance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from flexwing.analysis.modal import label_modes
+from flexwing.analysis.stability import AeroelasticOperator, Eigen, eigen, structural_damping
+from flexwing.analysis.static import solve_static
+from flexwing.errors import ConvergenceError, InputError
+from flexwing.model import Case
+from flexwing.structure.beam import BeamState
+from flexwing.structure.mesh import build_beam
+
+APPROACHES = ("linear", "self-weight", "nonlinear", "incremental")
+REAL_TOL = 1e-6  # |Im s| / |s| below which an eigenvalue is counted as real
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedPoint:
+    speed: float
+    eigen: Eigen
+    equilibrium: object | None  # StaticResult or None (linear approach)
+
+
+@dataclass(frozen=True, eq=False)
+class FlutterResult:
+    approach: str
+    u0: Optional[float]
+    points: tuple[SpeedPoint, ...]
+    branches: np.ndarray  # (n_speed, n_branch) complex eigenvalues of the tracked modes
+    branch_kinds: tuple[str, ...]
+    branch_orders: tuple[int, ...]
+    flutter_speed: Optional[float]
+    flutter_frequency_hz: Optional[float]
+    flutter_mode: Optional[str]
+    divergence_speed: Optional[float]
+    flutter_equilibrium: object | None = None
+    flutter_vector: Optional[np.ndarray] = None
+    failed_speeds: tuple[float, ...] = ()
+    messages: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return np.array([p.speed for p in self.points])
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return np.abs(self.branches.imag) / (2 * np.pi)
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        return -self.branches.real / np.maximum(np.abs(self.branches), 1e-300)
+
+
+class _Evaluator:
+    """Equilibrium + eigenvalues at a speed, for one approach (with caching/continuation)."""
+
+    def __init__(self, case: Case, approach: str, u0: float | None, model_name: str | None, n_modes: int):
+        if approach not in APPROACHES:
+            raise InputError("approach", f"unknown approach {approach!r}", value=approach,
+                             hint=f"allowed: {', '.join(APPROACHES)}")
+        if approach == "incremental" and u0 is None:
+            raise InputError("u0", "the incremental approach needs the prestress speed U0", hint="e.g. --u0 20")
+        from flexwing.coupling import make_aero_model
+
+        self.case = case
+        self.approach = approach
+        self.u0 = u0
+        self.model, _ = make_aero_model(case, model_name)
+        self.beam = build_beam(case)
+        self.n_modes = n_modes
+        self.gravity = approach != "linear"
+        self._frozen = None
+        self._last_eq = None
+        self._damping_cache = {}
+
+    def equilibrium(self, U: float):
+        case = self.case
+        if self.approach == "linear":
+            return None
+        if self.approach == "self-weight":
+            if self._frozen is None:
+                self._frozen = self._solve(0.0, None)
+            return self._frozen
+        if self.approach == "incremental":
+            if self._frozen is None:
+                self._frozen = self._solve(self.u0, None)
+            return self._frozen
+        eq = self._solve(U, self._last_eq)
+        self._last_eq = eq
+        return eq
+
+    def _solve(self, U, initial):
+        eq = solve_static(self.case, speed=U, initial=initial)
+        if not eq.converged and initial is not None:
+            eq = solve_static(self.case, speed=U)
+        if not eq.converged:
+            raise ConvergenceError(
+                f"static aeroelastic equilibrium at U = {U:.4g} m/s did not converge ({eq.message}); "
+                "the speed may be past divergence", result=eq)
+        return eq
+
+    def at(self, U: float) -> SpeedPoint:
+        eq = self.equilibrium(U)
+        state = BeamState.reference(self.beam) if eq is None else eq.state
+        op = AeroelasticOperator(self.case, self.beam, self.model, speed=U, gravity=self.gravity)
+        key = id(eq)
+        if key not in self._damping_cache:
+            struct = AeroelasticOperator(self.case, self.beam, self.model, speed=0.0, gravity=self.gravity)
+            lin0 = struct.linearise(state)
+            self._damping_cache = {key: structural_damping(self.case, lin0.K, lin0.M)}
+        lin = op.linearise(state, damping=self._damping_cache[key])
+        return SpeedPoint(U, eigen(lin, U), eq)
+
+
+def _mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion between columns of a and b (complex)."""
+    num = np.abs(a.conj().T @ b) ** 2
+    den = np.outer(np.sum(np.abs(a) ** 2, axis=0), np.sum(np.abs(b) ** 2, axis=0))
+    return num / np.maximum(den, 1e-300)
+
+
+def _match(prev_vals, prev_vecs, eig: Eigen):
+    """Indices into ``eig`` continuing each previous branch (MAC + eigenvalue proximity)."""
+    mac = _mac(prev_vecs, eig.vectors)
+    scale = np.maximum(np.abs(prev_vals)[:, None], 1.0)
+    dist = np.abs(prev_vals[:, None] - eig.values[None, :]) / scale
+    cost = (1.0 - mac) + 0.1 * np.minimum(dist, 10.0)
+    r, c = linear_sum_assignment(cost)
+    out = np.empty(len(prev_vals), int)
+    out[r] = c
+    return out
+
+
+def _oscillatory(vals):
+    return np.abs(vals.imag) > REAL_TOL * np.maximum(np.abs(vals), 1.0)
+
+
+def flutter_sweep(
+    case: Case,
+    speeds,
+    *,
+    approach: str = "nonlinear",
+    u0: float | None = None,
+    model: str | None = None,
+    n_modes: int = 8,
+    tolerance: float = 0.01,
+    refine: bool = True,
+    progress: Callable[[SpeedPoint], None] | None = None,
+) -> FlutterResult:
+    """Eigenvalues along ``speeds`` (m/s), flutter and divergence speeds, by ``approach``."""
+    speeds = np.asarray(speeds, float)
+    if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0):
+        raise InputError("speeds", "need at least two increasing speeds", value=speeds.tolist())
+    if speeds[0] <= 0:
+        speeds = speeds.copy()
+        speeds[0] = max(1e-3, 1e-3 * speeds[1])  # the strip model needs U > 0
+    ev = _Evaluator(case, approach, u0, model, n_modes)
+    points: list[SpeedPoint] = []
+    failed: list[float] = []
+    messages: list[str] = []
+    for U in speeds:
+        try:
+            pt = ev.at(U)
+        except ConvergenceError as exc:
+            failed.append(float(U))
+            messages.append(str(exc))
+            break  # past this speed the continuation has nothing to stand on
+        points.append(pt)
+        if progress is not None:
+            progress(pt)
+    if not points:
+        raise ConvergenceError(messages[0] if messages else "no speed could be analysed")
+
+    # ---- track branches: the n lowest oscillatory modes at the first speed
+    first = points[0].eigen
+    osc = np.flatnonzero(_oscillatory(first.values))[:n_modes]
+    real = np.flatnonzero(~_oscillatory(first.values))
+    start = np.concatenate((osc, real[:2])) if real.size else osc
+    vals = first.values[start]
+    vecs = first.vectors[:, start]
+    branches = [vals]
+    for pt in points[1:]:
+        idx = _match(vals, vecs, pt.eigen)
+        vals, vecs = pt.eigen.values[idx], pt.eigen.vectors[:, idx]
+        branches.append(vals)
+    branches = np.array(branches)
+    shapes = []
+    beam = ev.beam
+    st0 = points[0].equilibrium.state if points[0].equilibrium is not None else BeamState.reference(beam)
+    for j in start:
+        phi = np.zeros((beam.n_node, 6))
+        phi[1:] = first.vectors[:, j].real.reshape(-1, 6) if np.any(first.vectors[:, j].real) else first.vectors[:, j].imag.reshape(-1, 6)
+        shapes.append(phi)
+    kinds, orders, _ = label_modes(None, shapes, beam, st0)
+
+    # ---- crossings
+    flutter = divergence = None
+    flutter_f = flutter_kind = None
+    fl_eq = fl_vec = None
+    sig = branches.real
+    oscillatory_branch = np.array([_oscillatory(branches[:, j]).all() for j in range(branches.shape[1])])
+    crossing = []
+    for j in range(branches.shape[1]):
+        pos = np.flatnonzero(sig[:, j] > 0)
+        if pos.size and pos[0] > 0:
+            crossing.append((pos[0], j))
+    # divergence: any real eigenvalue with Re > 0 (not necessarily among tracked branches)
+    div_idx = None
+    for i, pt in enumerate(points):
+        v = pt.eigen.values
+        if np.any((~_oscillatory(v)) & (v.real > 1e-9)):
+            div_idx = i
+            break
+
+    def refine_crossing(i, fun):
+        lo, hi = points[i - 1].speed, points[i].speed
+        flo, fhi = fun(points[i - 1]), fun(points[i])
+        side = 0
+        while hi - lo > tolerance:
+            U = (lo * fhi - hi * flo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+            U = float(np.clip(U, lo + 0.1 * tolerance, hi - 0.1 * tolerance))
+            fm = fun(ev.at(U))
+            if fm > 0:
+                hi, fhi = U, fm
+                if side == -1:
+                    flo *= 0.5
+                side = -1
+            else:
+                lo, flo = U, fm
+                if side == 1:
+                    fhi *= 0.5
+                side = 1
+        return lo, hi
+
+    if crossing:
+        crossing.sort()
+        i, j = crossing[0]
+        if oscillatory_branch[j] or _oscillatory(branches[i, j:j + 1])[0]:
+            ref_val = branches[i - 1, j]
+            ref_vec = None
+            prev_pt = points[i - 1]
+            k = _match(np.array([ref_val]), _vec_of(prev_pt.eigen, ref_val)[:, None], prev_pt.eigen)[0]
+            ref_vec = prev_pt.eigen.vectors[:, [k]]
+
+            def growth(pt, ref_vec=ref_vec, ref_val=ref_val):
+                kk = _match(np.array([ref_val]), ref_vec, pt.eigen)[0]
+                return float(pt.eigen.values[kk].real)
+
+            if refine:
+                lo, hi = refine_crossing(i, growth)
+                ptf = ev.at(hi)
+            else:
+                lo = hi = points[i].speed
+                ptf = points[i]
+            kk = _match(np.array([ref_val]), ref_vec, ptf.eigen)[0]
+            flutter = float(hi if not refine else 0.5 * (lo + hi))
+            flutter_f = float(abs(ptf.eigen.values[kk].imag) / (2 * np.pi))
+            flutter_kind = kinds[j]
+            fl_eq = ptf.equilibrium
+            fl_vec = ptf.eigen.vectors[:, kk]
+    if div_idx is not None and div_idx > 0:
+
+        def real_growth(pt):
+            v = pt.eigen.values
+            r = v.real[~_oscillatory(v)]
+            return float(r.max()) if r.size else -1.0
+
+        if refine:
+            lo, hi = refine_crossing(div_idx, real_growth)
+            divergence = float(0.5 * (lo + hi))
+        else:
+            divergence = float(points[div_idx].speed)
+    elif failed and approach == "nonlinear":
+        messages.append(f"static equilibrium lost at {failed[0]:.4g} m/s (divergence or limit point)")
+
+    return FlutterResult(
+        approach=approach, u0=u0, points=tuple(points), branches=branches,
+        branch_kinds=tuple(kinds), branch_orders=tuple(orders),
+        flutter_speed=flutter, flutter_frequency_hz=flutter_f, flutter_mode=flutter_kind,
+        divergence_speed=divergence, flutter_equilibrium=fl_eq, flutter_vector=fl_vec,
+        failed_speeds=tuple(failed), messages=tuple(messages),
+    )
+
+
+def _vec_of(eig: Eigen, value: complex) -> np.ndarray:
+    return eig.vectors[:, int(np.argmin(np.abs(eig.values - value)))]
+
+
+def modes_sweep(case: Case, speeds, *, model: str | None = None, n_modes: int = 8,
+                approach: str = "nonlinear", progress=None) -> FlutterResult:
+    """Frequencies and damping of the tracked modes versus speed (seed Fig. 7c), no refinement."""
+    return flutter_sweep(case, speeds, approach=approach, model=model, n_modes=n_modes,
+                         refine=False, progress=progress)

@@ -1,0 +1,175 @@
+"""Linearised aeroelastic stability about an equilibrium.
+
+The same residual as every other analysis, now with velocities and aerodynamic lag
+states: for the free structural DOFs q (translations and spins), their rates v
+(velocities and angular velocities) and the strip states X,
+
+    M(q) v' + C_s v + f_int(q) - f_grav(q) - f_aero(q, v, X) = 0
+    X' = G(q, v, X)
+
+Linearised about (q_eq, v = 0, X_eq) — gyroscopic terms vanish there — this is the
+first-order system  B y' = A y,  y = [dq, dv, dX],
+
+    A = [[0, I, 0], [-K, -(C_s + C_a), -K_X], [G_q, G_v, G_X]],   B = diag(I, M, I)
+
+with every block taken by complex step of the residual (exact).  Its eigenvalues
+s = sigma + i omega give frequencies |omega|/2 pi and damping ratios -sigma/|s|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from flexwing.analysis.modal import mass_matrix
+from flexwing.analysis.system import StructuralSystem
+from flexwing.coupling import StripTheory
+from flexwing.numerics import ColouredPattern, cs_jacobian
+
+
+@dataclass(frozen=True, eq=False)
+class LinearSystem:
+    A: np.ndarray
+    B: np.ndarray
+    n_free: int
+    n_aero: int
+    K: np.ndarray
+    M: np.ndarray
+
+
+def _pattern(beam, n_s: int) -> sp.csr_matrix:
+    """Sparsity of [r_s; Xdot] with respect to [dq, dv, dX]."""
+    n_node, n_e = beam.n_node, beam.n_elem
+    nf = n_node - 1
+    node_node = sp.diags([np.ones(nf - abs(k)) for k in (-1, 0, 1)], [-1, 0, 1], shape=(nf, nf))
+    # element e touches free nodes e-1 and e (node index minus one), when they exist
+    rows, cols = [], []
+    for e in range(n_e):
+        for nd in (e, e + 1):
+            if nd >= 1:
+                rows.append(nd - 1)
+                cols.append(e)
+    node_elem = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(nf, n_e))
+    blk6 = np.ones((6, 6))
+    qq = sp.kron(node_node, blk6)
+    if n_s == 0:
+        return sp.hstack([qq, qq]).tocsr()
+    qX = sp.kron(node_elem, np.ones((6, n_s)))
+    Xq = sp.kron(node_elem.T, np.ones((n_s, 6)))
+    XX = sp.kron(sp.eye(n_e), np.ones((n_s, n_s)))
+    top = sp.hstack([qq, qq, qX])
+    bottom = sp.hstack([Xq, Xq, XX])
+    return sp.vstack([top, bottom]).tocsr()
+
+
+class AeroelasticOperator:
+    """Builds the linearised first-order system of a wing at a speed about a given state."""
+
+    def __init__(self, case, beam, model, *, speed: float, gravity: bool = True):
+        self.case = case
+        self.beam = beam
+        self.model = model
+        self.speed = float(speed)
+        self.structure = StructuralSystem(case, beam=beam, gravity=gravity)
+        self.strips = StripTheory(case, beam, model, speed=speed) if speed > 0 else None
+        self.n_s = model.n_states if self.strips is not None else 0
+        self.pattern = ColouredPattern.from_pattern(_pattern(beam, self.n_s))
+
+    def steady_states(self, state):
+        if self.n_s == 0:
+            return np.zeros((self.beam.n_elem, 0))
+        kin = self.strips.kinematics(state)
+        return np.asarray(self.model.steady_state(kin.inp)).real
+
+    def residual(self, state, X_eq, z):
+        st = self.structure
+        nf = st.n_free
+        s = state.perturbed(st.expand(z[:nf]))
+        vv = st.expand(z[nf:2 * nf])
+        r = st.internal(s) - st.external(s)
+        out_X = None
+        if self.strips is not None:
+            X = X_eq + z[2 * nf:].reshape(X_eq.shape) if self.n_s else None
+            f, dX, _, _ = self.strips.evaluate(s, vv[:, :3], vv[:, 3:], X)
+            r = r - f
+            if self.n_s:
+                out_X = dX.reshape(-1)
+        r = r[1:].reshape(-1)
+        return r if out_X is None else np.concatenate((r, out_X))
+
+    def linearise(self, state, *, damping: np.ndarray | None = None) -> LinearSystem:
+        X_eq = self.steady_states(state)
+        nf = self.structure.n_free
+        J = cs_jacobian(lambda z: self.residual(state, X_eq, z), self.pattern).toarray()
+        na = X_eq.size
+        K = J[:nf, :nf]
+        Ca = J[:nf, nf:2 * nf]
+        KX = J[:nf, 2 * nf:]
+        M = mass_matrix(self.beam, state)
+        C = Ca + (damping if damping is not None else 0.0)
+        n = 2 * nf + na
+        A = np.zeros((n, n))
+        A[:nf, nf:2 * nf] = np.eye(nf)
+        A[nf:2 * nf, :nf] = -K
+        A[nf:2 * nf, nf:2 * nf] = -C
+        if na:
+            A[nf:2 * nf, 2 * nf:] = -KX
+            A[2 * nf:, :] = J[nf:, :]
+        B = np.eye(n)
+        B[nf:2 * nf, nf:2 * nf] = M
+        return LinearSystem(A, B, nf, na, K, M)
+
+
+def structural_damping(case, K_struct: np.ndarray, M: np.ndarray) -> np.ndarray | None:
+    """Damping matrix from the case: modal ratios about (K, M) and/or Rayleigh."""
+    d = case.damping
+    C = None
+    if d.ratios:
+        n = min(len(d.ratios), K_struct.shape[0])
+        w2, Phi = sla.eigh(0.5 * (K_struct + K_struct.T), M, subset_by_index=[0, n - 1])
+        w = np.sqrt(np.maximum(w2, 0.0))
+        MPhi = M @ Phi
+        C = MPhi @ np.diag(2.0 * np.asarray(d.ratios[:n]) * w) @ MPhi.T
+    if d.rayleigh_mass or d.rayleigh_stiffness:
+        R = d.rayleigh_mass * M + d.rayleigh_stiffness * K_struct
+        C = R if C is None else C + R
+    return C
+
+
+@dataclass(frozen=True, eq=False)
+class Eigen:
+    """Eigenvalues (rad/s) and structural parts of the eigenvectors, sorted by frequency."""
+
+    values: np.ndarray  # (k,) complex
+    vectors: np.ndarray  # (n_free, k) complex: displacement part
+    speed: float
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return np.abs(self.values.imag) / (2 * np.pi)
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        return -self.values.real / np.maximum(np.abs(self.values), 1e-300)
+
+
+def eigen(lin: LinearSystem, speed: float, *, keep_real: bool = True) -> Eigen:
+    """Eigenvalues of B y' = A y with Im >= 0 (one of each conjugate pair) and finite."""
+    w, V = sla.eig(lin.A, lin.B)
+    ok = np.isfinite(w) & (w.imag >= -1e-9 * np.maximum(np.abs(w), 1.0))
+    w, V = w[ok], V[:, ok]
+    q = V[: lin.n_free]
+    # discard eigenvectors that live in the aerodynamic states only (lag poles); keep modes
+    # with a structural part, normalised
+    sn = np.linalg.norm(q, axis=0)
+    vn = np.linalg.norm(V, axis=0)
+    structural = sn > 1e-6 * vn
+    if not keep_real:
+        structural &= np.abs(w.imag) > 1e-9
+    w, q = w[structural], q[:, structural]
+    q = q / np.linalg.norm(q, axis=0)
+    order = np.lexsort((w.real, np.abs(w.imag)))
+    return Eigen(w[order], q[:, order], speed)

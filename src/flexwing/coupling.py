@@ -1,0 +1,161 @@
+"""Beam kinematics -> strip inputs; strip loads -> beam loads (the one place where they meet).
+
+One aerodynamic strip per element, at its midpoint, in the element's deformed
+midpoint frame ``Lambda_m`` (e1 chordwise aft, e2 spanwise, e3 up).  Symbols
+(seed Eqs. 4-9, MODEL_NOTES §2, generalised to 3-D):
+
+- ``V_air``   air velocity at a point: free stream ``U e_x`` plus the gust
+- ``v_P``     velocity of a section point P: ``v_m + omega x (r_P - x_m)``
+- ``u_c, u_n`` components of ``V_air - v_P`` along e1 and e3 (the spanwise one is dropped)
+- ``alpha_34`` angle of the relative wind at the three-quarter chord (plunge and
+              pitch-rate downwash included); ``U_r`` its in-plane speed; ``T_u = b / U_r``
+- ``theta_geo`` angle of the air velocity alone to the chord (the geometric angle)
+- ``theta_dot`` pitch rate ``omega . e2``
+
+Lift is normal and drag parallel to the relative wind at the three-quarter chord;
+the loads act at the aerodynamic centre, ``q c (CL l + CD d)`` per unit span and
+``q c^2 CM e2``, and are reduced to the elastic centre and split equally between
+the element's two nodes.  Everything is complex-safe, so the load tangent is
+exact (complex step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexwing.model import Case
+from flexwing.structure.beam import BeamState, kinematics
+from flexwing.structure.mesh import BeamModel
+from flexwing.structure.rotations import cross, dot
+
+
+def make_aero_model(case: Case, model_name: str | None = None):
+    """The case's aerodynamic model object and its polar."""
+    from flexwing.aero.models import make_model
+    from flexwing.aero.polar import load_polar
+
+    polar = load_polar(case.aero.airfoil)
+    name = model_name or case.aero.model
+    return make_model(name, polar, **dict(case.aero.constants)), polar
+
+
+@dataclass(frozen=True, eq=False)
+class StripKinematics:
+    inp: object  # flexwing.aero.models.StripInput
+    d: np.ndarray  # (n_elem, 3) unit relative-wind direction
+    l: np.ndarray  # (n_elem, 3) unit lift direction
+    e2: np.ndarray  # (n_elem, 3) spanwise axis
+    r_ac: np.ndarray  # (n_elem, 3) elastic centre -> aerodynamic centre
+    q: np.ndarray  # (n_elem,) dynamic pressure
+
+
+class StripTheory:
+    """Strip kinematics and loads of a wing for a given aerodynamic model."""
+
+    def __init__(self, case: Case, beam: BeamModel, model, *, speed: float):
+        from flexwing.aero.models import StripInput
+
+        self._StripInput = StripInput
+        self.case = case
+        self.beam = beam
+        self.model = model
+        self.speed = float(speed)
+        self.rho = case.flight.density
+        self.b = 0.5 * beam.chord
+        self.a_ac = (beam.aero_center - beam.elastic_axis) * beam.chord
+        self.a_34 = (0.75 - beam.elastic_axis) * beam.chord
+
+    @property
+    def n_states(self) -> int:
+        return self.model.n_states
+
+    def kinematics(self, state: BeamState, v=None, omega=None, gust=None) -> StripKinematics:
+        """Strip inputs from the beam state; ``v, omega`` nodal velocities (n_node, 3)."""
+        beam = self.beam
+        k = kinematics(beam, state)
+        L = k.Lambda_m
+        e1, e2, e3 = L[..., 0], L[..., 1], L[..., 2]
+        i1, i2 = beam.conn[:, 0], beam.conn[:, 1]
+        x_m = 0.5 * (state.x[i1] + state.x[i2])
+        V_air = np.zeros(x_m.shape, dtype=x_m.dtype)
+        V_air[:, 0] = self.speed
+        if gust is not None:
+            V_air = V_air + gust(x_m + self.a_34[:, None] * e1)
+        V_rel = V_air
+        theta_dot = np.zeros(len(self.b), dtype=x_m.dtype)
+        if v is not None:
+            v_m = 0.5 * (v[i1] + v[i2])
+            w_m = 0.5 * (omega[i1] + omega[i2])
+            v_34 = v_m + cross(w_m, self.a_34[:, None] * e1)
+            V_rel = V_air - v_34
+            theta_dot = dot(w_m, e2)
+        u_c = dot(V_rel, e1)
+        u_n = dot(V_rel, e3)
+        U_r = np.sqrt(u_c * u_c + u_n * u_n)
+        alpha_34 = np.arctan2(u_n.real, u_c.real) + _arctan2_imag(u_n, u_c)
+        theta_geo = np.arctan2(dot(V_air, e3).real, dot(V_air, e1).real) + _arctan2_imag(dot(V_air, e3), dot(V_air, e1))
+        d = (u_c[:, None] * e1 + u_n[:, None] * e3) / U_r[:, None]
+        l = cross(d, e2)
+        inp = self._StripInput(U=U_r, b=self.b, alpha_34=alpha_34, theta_dot=theta_dot, theta_geo=theta_geo)
+        return StripKinematics(inp, d, l, e2, self.a_ac[:, None] * e1, 0.5 * self.rho * U_r * U_r)
+
+    def loads(self, kin: StripKinematics, CL, CD, CM) -> np.ndarray:
+        """Nodal loads (n_node, 6) from strip coefficients."""
+        beam = self.beam
+        c = beam.chord
+        F = (kin.q * c)[:, None] * (CL[:, None] * kin.l + CD[:, None] * kin.d)
+        M = (kin.q * c * c * CM)[:, None] * kin.e2 + cross(kin.r_ac, F)
+        F = F * beam.L0[:, None]
+        M = M * beam.L0[:, None]
+        f = np.zeros((beam.n_node, 6), dtype=F.dtype)
+        for side in (0, 1):
+            nodes = beam.conn[:, side]
+            np.add.at(f, (nodes, slice(0, 3)), 0.5 * F)
+            np.add.at(f, (nodes, slice(3, 6)), 0.5 * M)
+        return f
+
+    def evaluate(self, state, v=None, omega=None, X=None, gust=None):
+        """(nodal loads, aero state derivatives, coefficients) for the full unsteady model."""
+        kin = self.kinematics(state, v, omega, gust)
+        if X is None:
+            X = self.model.steady_state(kin.inp)
+        CL, CD, CM = self.model.coefficients(X, kin.inp)
+        dX = self.model.state_derivative(X, kin.inp) if self.n_states else np.zeros((len(self.b), 0))
+        return self.loads(kin, CL, CD, CM), dX, (CL, CD, CM), kin
+
+
+def _arctan2_imag(y, x):
+    """Imaginary (derivative-carrying) part of arctan2 for complex-step arguments."""
+    if not (np.iscomplexobj(y) or np.iscomplexobj(x)):
+        return 0.0
+    y = np.asarray(y, complex)
+    x = np.asarray(x, complex)
+    r2 = x.real**2 + y.real**2
+    return 1j * (x.real * y.imag - y.real * x.imag) / r2
+
+
+class StaticAeroLoads:
+    """Steady aerodynamic loads on the deformed wing at rest (static aeroelasticity).
+
+    Uses the static polar at the local angle of attack (the ``steady`` model), as the
+    seed's static paths do.
+    """
+
+    def __init__(self, case: Case, beam: BeamModel, speed: float, model_name: str = "steady"):
+        model, self.polar = make_aero_model(case, model_name)
+        self.strips = StripTheory(case, beam, model, speed=speed)
+
+    def __call__(self, state: BeamState) -> np.ndarray:
+        f, _, _, _ = self.strips.evaluate(state)
+        return f
+
+    def strip_quantities(self, state: BeamState) -> dict:
+        f, _, (CL, CD, CM), kin = self.strips.evaluate(state)
+        return {
+            "eta": 0.5 * (self.strips.beam.eta[1:] + self.strips.beam.eta[:-1]),
+            "alpha_deg": np.rad2deg(np.asarray(kin.inp.alpha_34).real),
+            "cl": np.asarray(CL).real, "cd": np.asarray(CD).real, "cm": np.asarray(CM).real,
+            "lift_per_span": np.asarray(kin.q * self.strips.beam.chord * CL).real,
+        }
