@@ -122,7 +122,7 @@ def loads_case(text: str, name: str = "<string>") -> Case:
 
 def case_to_toml(case: Case) -> str:
     """The case file of ``case`` (all keys written, defaults included)."""
-    return _dumps(case_to_document(case))
+    return document_to_toml(case_to_document(case))
 
 
 def set_case_value(case: Case, key: str, value: Any) -> Case:
@@ -498,29 +498,24 @@ def _assign(doc: dict, parts: list, value, key: str) -> None:
         holder = doc[other[0]] if len(other) == 2 else doc
         holder.pop(other[-1], None)
     node = doc
-    for depth, part in enumerate(parts[:-1]):
-        here = _dotted(parts[: depth + 1])
+    for depth, part in enumerate(parts):
+        where, last = _dotted(parts[:depth]) or "the case", depth == len(parts) - 1
         if isinstance(node, list):
-            if not isinstance(part, int) or not 0 <= part < len(node):
-                raise InputError(key, f"{_dotted(parts[:depth]) or 'it'} has {len(node)} entries (0 to {len(node) - 1})"
-                                 if isinstance(part, int) else f"{_dotted(parts[:depth])} is a list: give an index",
-                                 hint=f"e.g. {_dotted(parts[:depth])}.0.{parts[-1]}")
-            node = node[part]
+            if not isinstance(part, int):
+                raise InputError(key, f"{where} is a list: give an index", hint=f"e.g. {where}.0.{part}")
+            if not 0 <= part < len(node):
+                raise InputError(key, f"{where} has {len(node)} entries" + (f" (0 to {len(node) - 1})" if node else ""))
         elif isinstance(node, dict):
             if isinstance(part, int):
-                raise InputError(key, f"{_dotted(parts[:depth]) or 'the case'} is a table, not a list")
-            node = node.setdefault(part, {})
+                raise InputError(key, f"{where} is a table, not a list")
+            if not last:
+                node.setdefault(part, {})
         else:
-            raise InputError(key, f"{here} is a value, not a table")
-    last = parts[-1]
-    if isinstance(node, list):
-        if not isinstance(last, int) or not 0 <= last < len(node):
-            raise InputError(key, f"{_dotted(parts[:-1])} has {len(node)} entries")
-        node[last] = value
-    elif isinstance(node, dict) and not isinstance(last, int):
-        node[last] = value
-    else:
-        raise InputError(key, f"{_dotted(parts[:-1])} is not a table")
+            raise InputError(key, f"{where} is a value, not a table")
+        if last:
+            node[part] = value
+        else:
+            node = node[part]
 
 
 # ---- TOML writer ---------------------------------------------------------------------------------
@@ -569,7 +564,7 @@ def _is_table_array(v) -> bool:
     return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
 
 
-def _dumps(doc: dict) -> str:
+def document_to_toml(doc: dict) -> str:
     """TOML for a document of scalars, tables and arrays of tables (deeper tables inline)."""
     out = [f"{_key(k)} = {toml_value(v)}" for k, v in doc.items()
            if v is not None and not isinstance(v, dict) and not _is_table_array(v)]
