@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexwing.model import Case
-from flexwing.structure.beam import BeamState, kinematics
+from flexwing.structure.beam import BeamState, kinematics, scatter_to_nodes
 from flexwing.structure.mesh import BeamModel
 from flexwing.structure.rotations import cross, dot
 
@@ -77,17 +77,16 @@ class StripTheory:
         k = kinematics(beam, state)
         L = k.Lambda_m
         e1, e2, e3 = L[..., 0], L[..., 1], L[..., 2]
-        i1, i2 = beam.conn[:, 0], beam.conn[:, 1]
-        x_m = 0.5 * (state.x[i1] + state.x[i2])
+        x_m = 0.5 * (state.x[..., :-1, :] + state.x[..., 1:, :])
         V_air = np.zeros(x_m.shape, dtype=x_m.dtype)
-        V_air[:, 0] = self.speed
+        V_air[..., 0] = self.speed
         if gust is not None:
             V_air = V_air + gust(x_m + self.a_34[:, None] * e1)
         V_rel = V_air
-        theta_dot = np.zeros(len(self.b), dtype=x_m.dtype)
+        theta_dot = np.zeros(x_m.shape[:-1], dtype=x_m.dtype)
         if v is not None:
-            v_m = 0.5 * (v[i1] + v[i2])
-            w_m = 0.5 * (omega[i1] + omega[i2])
+            v_m = 0.5 * (v[..., :-1, :] + v[..., 1:, :])
+            w_m = 0.5 * (omega[..., :-1, :] + omega[..., 1:, :])
             v_34 = v_m + cross(w_m, self.a_34[:, None] * e1)
             V_rel = V_air - v_34
             theta_dot = dot(w_m, e2)
@@ -96,34 +95,42 @@ class StripTheory:
         U_r = np.sqrt(u_c * u_c + u_n * u_n)
         alpha_34 = np.arctan2(u_n.real, u_c.real) + _arctan2_imag(u_n, u_c)
         theta_geo = np.arctan2(dot(V_air, e3).real, dot(V_air, e1).real) + _arctan2_imag(dot(V_air, e3), dot(V_air, e1))
-        d = (u_c[:, None] * e1 + u_n[:, None] * e3) / U_r[:, None]
+        d = (u_c[..., None] * e1 + u_n[..., None] * e3) / U_r[..., None]
         l = cross(d, e2)
-        inp = self._StripInput(U=U_r, b=self.b, alpha_34=alpha_34, theta_dot=theta_dot, theta_geo=theta_geo)
+        b = np.broadcast_to(self.b, U_r.shape)
+        # the strip model sees one flat batch of strips
+        inp = self._StripInput(U=U_r.reshape(-1), b=b.reshape(-1), alpha_34=alpha_34.reshape(-1),
+                               theta_dot=np.broadcast_to(theta_dot, U_r.shape).reshape(-1),
+                               theta_geo=theta_geo.reshape(-1))
         return StripKinematics(inp, d, l, e2, self.a_ac[:, None] * e1, 0.5 * self.rho * U_r * U_r)
 
     def loads(self, kin: StripKinematics, CL, CD, CM) -> np.ndarray:
         """Nodal loads (n_node, 6) from strip coefficients."""
         beam = self.beam
         c = beam.chord
-        F = (kin.q * c)[:, None] * (CL[:, None] * kin.l + CD[:, None] * kin.d)
-        M = (kin.q * c * c * CM)[:, None] * kin.e2 + cross(kin.r_ac, F)
-        F = F * beam.L0[:, None]
-        M = M * beam.L0[:, None]
-        f = np.zeros((beam.n_node, 6), dtype=F.dtype)
-        for side in (0, 1):
-            nodes = beam.conn[:, side]
-            np.add.at(f, (nodes, slice(0, 3)), 0.5 * F)
-            np.add.at(f, (nodes, slice(3, 6)), 0.5 * M)
-        return f
+        shape = kin.q.shape
+        CL, CD, CM = (np.reshape(a, shape) for a in (CL, CD, CM))
+        F = (kin.q * c)[..., None] * (CL[..., None] * kin.l + CD[..., None] * kin.d)
+        M = (kin.q * c * c * CM)[..., None] * kin.e2 + cross(kin.r_ac, F)
+        half = 0.5 * np.concatenate((F, M), axis=-1) * beam.L0[:, None]
+        return scatter_to_nodes(beam, half, half)
 
     def evaluate(self, state, v=None, omega=None, X=None, gust=None):
         """(nodal loads, aero state derivatives, coefficients) for the full unsteady model."""
         kin = self.kinematics(state, v, omega, gust)
+        shape = kin.q.shape  # (..., n_elem)
+        n_s = self.n_states
         if X is None:
-            X = self.model.steady_state(kin.inp)
-        CL, CD, CM = self.model.coefficients(X, kin.inp)
-        dX = self.model.state_derivative(X, kin.inp) if self.n_states else np.zeros((len(self.b), 0))
-        return self.loads(kin, CL, CD, CM), dX, (CL, CD, CM), kin
+            Xf = self.model.steady_state(kin.inp)
+        else:
+            Xf = np.broadcast_to(X, shape + (n_s,)).reshape(-1, n_s)
+        CL, CD, CM = self.model.coefficients(Xf, kin.inp)
+        if n_s:
+            dX = np.asarray(self.model.state_derivative(Xf, kin.inp)).reshape(shape + (n_s,))
+        else:
+            dX = np.zeros(shape + (0,))
+        coeffs = tuple(np.reshape(a, shape) for a in (CL, CD, CM))
+        return self.loads(kin, *coeffs), dX, coeffs, kin
 
 
 def _arctan2_imag(y, x):

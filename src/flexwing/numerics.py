@@ -54,14 +54,27 @@ class ColouredPattern:
         return len(self.groups)
 
 
-def cs_jacobian(fun, pattern: ColouredPattern, dtype=float) -> sp.csc_matrix:
-    """Sparse Jacobian of ``fun`` (complex vector of length n_var -> vector) at 0."""
+def cs_jacobian(fun, pattern: ColouredPattern, *, batched: bool = False) -> sp.csc_matrix:
+    """Sparse Jacobian of ``fun`` (complex vector of length n_var -> vector) at 0.
+
+    With ``batched=True``, ``fun`` takes all colours at once, a (n_colours, n_var)
+    array, and returns (n_colours, n_res): one vectorised evaluation in all.
+    """
     n_res, n_var = pattern.shape
     data, rr, cc = [], [], []
-    for g, r, c in zip(pattern.groups, pattern.rows, pattern.cols):
-        d = np.zeros(n_var, complex)
-        d[g] = 1j * H
-        out = np.asarray(fun(d)).imag / H
+    k = pattern.n_colours
+    if batched and k:
+        D = np.zeros((k, n_var), complex)
+        for i, g in enumerate(pattern.groups):
+            D[i, g] = 1j * H
+        outs = np.asarray(fun(D)).imag / H
+    for i, (g, r, c) in enumerate(zip(pattern.groups, pattern.rows, pattern.cols)):
+        if batched:
+            out = outs[i]
+        else:
+            d = np.zeros(n_var, complex)
+            d[g] = 1j * H
+            out = np.asarray(fun(d)).imag / H
         data.append(out[r])
         rr.append(r)
         cc.append(c)

@@ -36,8 +36,8 @@ class LinearBeamState(BeamState):
         return LinearBeamState(beam.X0.copy(), quat_from_rotvec(theta), theta)
 
     def perturbed(self, delta):
-        th = self.theta + delta[:, 3:]
-        return LinearBeamState(self.x + delta[:, :3], quat_from_rotvec(th), th)
+        th = self.theta + delta[..., 3:]
+        return LinearBeamState(self.x + delta[..., :3], quat_from_rotvec(th), th)
 
     def updated(self, delta):
         return self.perturbed(delta)
@@ -83,9 +83,9 @@ class StructuralSystem:
         return (LinearBeamState if self.linear else BeamState).reference(self.beam)
 
     def expand(self, d: np.ndarray) -> np.ndarray:
-        """Free-DOF vector -> (n_node, 6) with a zero root."""
-        full = np.zeros((self.beam.n_node, 6), dtype=d.dtype)
-        full[1:] = d.reshape(-1, 6)
+        """Free-DOF vector(s) (..., n_free) -> (..., n_node, 6) with a zero root."""
+        full = np.zeros(d.shape[:-1] + (self.beam.n_node, 6), dtype=d.dtype)
+        full[..., 1:, :] = d.reshape(d.shape[:-1] + (-1, 6))
         return full
 
     def update(self, state: BeamState, dq: np.ndarray) -> BeamState:
@@ -100,8 +100,9 @@ class StructuralSystem:
     def internal(self, state: BeamState) -> np.ndarray:
         if not self.linear:
             return internal_forces(self.beam, state)
-        u = np.concatenate((state.x - self.beam.X0, state.theta), axis=1).reshape(-1)
-        return (self._K0 @ u).reshape(-1, 6)
+        u = np.concatenate((state.x - self.beam.X0, state.theta), axis=-1)
+        u = u.reshape(u.shape[:-2] + (-1,))
+        return (u @ self._K0.T).reshape(u.shape[:-1] + (-1, 6))
 
     def external(self, state: BeamState) -> np.ndarray:
         f = external_forces(self.beam, state, gravity_scale=self.gravity_scale, load_scale=self.load_scale)
@@ -120,18 +121,20 @@ class StructuralSystem:
     def jacobian(self, state: BeamState, lam: float = 1.0) -> sp.csc_matrix:
         """Exact tangent dR/dq on the free DOFs (complex step, coloured)."""
 
-        def fun(d):
-            s = state.perturbed(self.expand(d))
-            return ((self.internal(s) - lam * self.external(s))[1:]).reshape(-1)
+        def fun(D):  # a batch of perturbations, one per colour
+            s = state.perturbed(self.expand(D))
+            r = (self.internal(s) - lam * self.external(s))[..., 1:, :]
+            return r.reshape(r.shape[:-2] + (-1,))
 
-        return cs_jacobian(fun, self.pattern)
+        return cs_jacobian(fun, self.pattern, batched=True)
 
     def _full_jacobian(self, forces, state, full=False):
         n = self.beam.n_node
         blocks = sp.diags([np.ones(n - abs(k)) for k in (-1, 0, 1)], [-1, 0, 1], shape=(n, n))
         pat = ColouredPattern.from_pattern(sp.kron(blocks, np.ones((6, 6)), format="csr"))
 
-        def fun(d):
-            return forces(state.perturbed(d.reshape(-1, 6))).reshape(-1)
+        def fun(D):
+            f = forces(state.perturbed(D.reshape(D.shape[:-1] + (-1, 6))))
+            return f.reshape(f.shape[:-2] + (-1,))
 
-        return cs_jacobian(fun, pat)
+        return cs_jacobian(fun, pat, batched=True)

@@ -62,8 +62,10 @@ class BeamState:
         return BeamState(beam.X0.copy(), p)
 
     def perturbed(self, delta: np.ndarray) -> "BeamState":
-        """The state moved by ``delta`` (n_node, 6) = [dx, spin] to first order (complex step)."""
-        return BeamState(self.x + delta[:, :3], quat_mul(quat_first_order(delta[:, 3:]), self.p))
+        """The state moved by ``delta`` (..., n_node, 6) = [dx, spin] to first order (complex step).
+
+        Leading axes of ``delta`` make a batch of states (one per perturbation)."""
+        return BeamState(self.x + delta[..., :3], quat_mul(quat_first_order(delta[..., 3:]), self.p))
 
     def updated(self, delta: np.ndarray) -> "BeamState":
         """The state moved by a finite increment (exponential map for the spins)."""
@@ -88,16 +90,16 @@ class ElementKinematics:
 
 
 def kinematics(beam: BeamModel, state: BeamState) -> ElementKinematics:
-    i1, i2 = beam.conn[:, 0], beam.conn[:, 1]
-    q1 = quat_mul(state.p[i1], beam.E_quat)
-    q2 = quat_mul(state.p[i2], beam.E_quat)
+    """Element kinematics; states may carry leading batch axes (..., n_node, k)."""
+    q1 = quat_mul(state.p[..., :-1, :], beam.E_quat)
+    q2 = quat_mul(state.p[..., 1:, :], beam.E_quat)
     q_r = quat_mul(quat_conj(q1), q2)
-    q_r = np.where(q_r[:, :1].real < 0, -q_r, q_r)
+    q_r = np.where(q_r[..., :1].real < 0, -q_r, q_r)
     psi = rotvec_from_quat(q_r)
     q_m = quat_mul(q1, quat_sqrt(q_r))
     Lambda_1 = quat_to_matrix(q1)
     Lambda_m = quat_to_matrix(q_m)
-    dx = state.x[i2] - state.x[i1]
+    dx = state.x[..., 1:, :] - state.x[..., :-1, :]
     Gamma = matTvec(Lambda_m, dx) / beam.L0[:, None] - E2
     kappa = psi / beam.L0[:, None]
     return ElementKinematics(Lambda_1, Lambda_m, psi, dx, Gamma, kappa, q_m)
@@ -106,34 +108,39 @@ def kinematics(beam: BeamModel, state: BeamState) -> ElementKinematics:
 def strains(beam: BeamModel, state: BeamState) -> np.ndarray:
     """Generalised strains [Gamma, kappa] of every element, (n_elem, 6)."""
     k = kinematics(beam, state)
-    return np.concatenate((k.Gamma, k.kappa), axis=1)
+    return np.concatenate((k.Gamma, k.kappa), axis=-1)
+
+
+def scatter_to_nodes(beam: BeamModel, f1: np.ndarray, f2: np.ndarray) -> np.ndarray:
+    """Sum element contributions (..., n_elem, k) at the first and second node into (..., n_node, k).
+
+    Elements form a chain (element e joins nodes e and e + 1), so this is two shifted adds.
+    """
+    shape = f1.shape[:-2] + (beam.n_node, f1.shape[-1])
+    f = np.zeros(shape, dtype=np.result_type(f1, f2, float))
+    f[..., :-1, :] += f1
+    f[..., 1:, :] += f2
+    return f
 
 
 def internal_forces(beam: BeamModel, state: BeamState) -> np.ndarray:
     """Nodal internal forces [force, moment] in global axes, (n_node, 6)."""
     k = kinematics(beam, state)
-    eps = np.concatenate((k.Gamma, k.kappa), axis=1)
-    sigma = np.einsum("eij,ej->ei", beam.C, eps)
-    n, m = sigma[:, :3], sigma[:, 3:]
+    eps = np.concatenate((k.Gamma, k.kappa), axis=-1)
+    sigma = np.einsum("eij,...ej->...ei", beam.C, eps)
+    n, m = sigma[..., :3], sigma[..., 3:]
     N = matvec(k.Lambda_m, n)
     c = cross(N, k.dx)
     Jinv = J_l_inv(k.psi)
     A = J_l(0.5 * k.psi) @ Jinv
     g = 0.5 * matvec(k.Lambda_1, matTvec(A, matTvec(k.Lambda_1, c)))
     Ms = matvec(k.Lambda_1, matTvec(Jinv, m))
-    f = np.zeros((beam.n_node, 6), dtype=np.result_type(N, float))
-    i1, i2 = beam.conn[:, 0], beam.conn[:, 1]
-    # one element per node pair in sequence: index-add with np.add.at (complex-safe)
-    np.add.at(f, (i1, slice(0, 3)), -N)
-    np.add.at(f, (i2, slice(0, 3)), N)
-    np.add.at(f, (i1, slice(3, 6)), c - g - Ms)
-    np.add.at(f, (i2, slice(3, 6)), g + Ms)
-    return f
+    return scatter_to_nodes(beam, np.concatenate((-N, c - g - Ms), axis=-1), np.concatenate((N, g + Ms), axis=-1))
 
 
 def strain_energy(beam: BeamModel, state: BeamState) -> complex:
     eps = strains(beam, state)
-    return 0.5 * np.einsum("e,ei,eij,ej->", beam.L0, eps, beam.C, eps)
+    return 0.5 * np.einsum("e,...ei,eij,...ej->...", beam.L0, eps, beam.C, eps)
 
 
 def nodal_inertia(beam: BeamModel, state: BeamState):
@@ -146,18 +153,20 @@ def nodal_inertia(beam: BeamModel, state: BeamState):
 
 def external_forces(beam: BeamModel, state: BeamState, *, gravity_scale: float = 1.0, load_scale: float = 1.0) -> np.ndarray:
     """Gravity on the lumped bodies and the prescribed point loads, (n_node, 6)."""
-    f = np.zeros((beam.n_node, 6), dtype=np.result_type(state.x, state.p, float))
+    f = np.zeros(state.x.shape[:-1] + (6,), dtype=np.result_type(state.x, state.p, float))
     if gravity_scale != 0.0 and np.any(beam.gravity):
         g = gravity_scale * beam.gravity
-        S, _ = nodal_inertia(beam, state)
-        f[:, :3] += beam.mass[:, None] * g
-        f[:, 3:] += cross(S, np.broadcast_to(g, S.shape))
+        S = matvec(quat_to_matrix(state.p), beam.S)
+        f[..., :3] += beam.mass[:, None] * g
+        f[..., 3:] += cross(S, np.broadcast_to(g, S.shape))
     if load_scale != 0.0 and beam.load_node.size:
-        R = state.rotation()[beam.load_node]
-        F = np.where(beam.load_follower[:, None], matvec(R, beam.load_force), beam.load_force)
-        M = np.where(beam.load_follower[:, None], matvec(R, beam.load_moment), beam.load_moment)
-        np.add.at(f, (beam.load_node, slice(0, 3)), load_scale * F)
-        np.add.at(f, (beam.load_node, slice(3, 6)), load_scale * M)
+        for k, node in enumerate(beam.load_node):
+            F, M = beam.load_force[k], beam.load_moment[k]
+            if beam.load_follower[k]:
+                R = quat_to_matrix(state.p[..., node, :])
+                F, M = matvec(R, F), matvec(R, M)
+            f[..., node, :3] += load_scale * F
+            f[..., node, 3:] += load_scale * M
     return f
 
 
