@@ -240,8 +240,9 @@ def _key_lines(text: str) -> dict[str, int]:
 
 def _line_of(key: str, lines: dict[str, int]) -> int | None:
     while key:
-        if key in lines:
-            return lines[key]
+        for candidate in (key, key + "[0]"):  # "[[section]]" written where [section] belongs
+            if candidate in lines:
+                return lines[candidate]
         shorter = re.sub(r"(\.[^.\[\]]*|\[\d+\])$", "", key)
         if shorter == key:
             return None
@@ -330,12 +331,12 @@ def _unknown_key(where: _Where, value) -> tuple[str, str | None]:
     message = "unknown table" if owner is CaseDocument and is_table else "unknown key"
     if owner is None:
         return message, None
+    if name == "eta" and owner is TABLES["section"][1]:
+        return message, "a [section] is uniform; stations along the span with eta are [[sections]]"
     hint = did_you_mean(name, owner.model_fields)
     if hint is None:
         elsewhere = _in_other_tables(name, owner)
-        if name == "eta" and owner is TABLES["section"][1]:
-            hint = "a [section] is uniform; stations along the span with eta are [[sections]]"
-        elif elsewhere == ["top level"]:
+        if elsewhere == ["top level"]:
             hint = f"`{name}` goes at the top of the file, before the first [table]"
         elif elsewhere:
             hint = f"`{name}` belongs in {' or '.join(elsewhere)}"
