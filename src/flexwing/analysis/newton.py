@@ -36,6 +36,8 @@ class _Problem:
     update: Callable[[Any, np.ndarray], Any]  # (state, dq) -> state
     increment_norm: Callable[[np.ndarray], float] | None = None  # dimensionless size of a correction
 
+#: the largest correction (rotation in rad, translation per span) applied in one iteration
+MAX_STEP = 1.0
 #: a Newton correction below this (dimensionless) size means round-off has been reached
 INCREMENT_TOL = 1e-8
 
@@ -58,6 +60,10 @@ def newton_iterations(problem: _Problem, state, lam: float, options: Solver):
             return state, False, it, norm
         if not np.all(np.isfinite(dq)):
             return state, False, it, norm
+        if problem.increment_norm is not None:  # step-length control: at most MAX_STEP rad per iteration
+            size = problem.increment_norm(dq)
+            if size > MAX_STEP:
+                dq = dq * (MAX_STEP / size)
         state = problem.update(state, dq)
         prev = norm
         R, scale = problem.residual(state, lam)
