@@ -350,7 +350,7 @@ def _type_hint(where: _Where, value, expected: str) -> str | None:
             return f"remove the quotes: {stripped}"
         if expected == "true or false" and stripped.lower() in ("true", "false"):
             return f"remove the quotes: {stripped.lower()}"
-    if expected == "an integer" and isinstance(value, float) and value.is_integer():
+    if expected == "an integer" and isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
         return f"write {int(value)}"
     if isinstance(value, bool) and expected in ("a number", "an integer"):
         return "a boolean is not a number"

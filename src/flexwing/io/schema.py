@@ -88,7 +88,8 @@ class WingTable(Table):
     def _segments(cls, points):
         if points is None:
             return points
-        lengths = [math.dist(a, b) for a, b in zip(points[:-1], points[1:])]
+        size = max(abs(x) for p in points for x in p) or 1.0  # scaled, so that no length overflows
+        lengths = [math.dist([x / size for x in a], [x / size for x in b]) for a, b in zip(points[:-1], points[1:])]
         longest = max(lengths)
         for i, length in enumerate(lengths):
             if length <= 1e-9 * longest or length == 0.0:
@@ -146,7 +147,7 @@ class SectionTable(Table):
             if d[i] <= 0:
                 raise problem(f"diagonal entry ({STIFFNESS_ORDER[i]}) must be > 0", at=(i, i), value=rows[i][i],
                               hint="the matrix must be positive definite")
-        scale = np.sqrt(np.outer(d, d))
+        scale = np.outer(np.sqrt(d), np.sqrt(d))
         for i in range(6):
             for j in range(i + 1, 6):
                 if abs(K[i, j] - K[j, i]) > 1e-9 * scale[i, j]:
