@@ -212,9 +212,9 @@ _fraction = st.floats(min_value=0.0, max_value=1.0)
 
 
 @settings(max_examples=100, deadline=None)
-@given(span=_positive, elements=st.integers(1, 500), chord=_positive, ea=_fraction, stiff=st.lists(_positive, min_size=4,
-       max_size=4), mass=_positive, store_eta=_fraction, aoa=st.floats(-90, 90), title=st.text(
-       st.characters(blacklist_categories=("Cs",)), max_size=30))
+@given(span=_positive, elements=st.integers(1, 500), chord=_positive, ea=_fraction,
+       stiff=st.lists(_positive, min_size=4, max_size=4), mass=_positive, store_eta=_fraction,
+       aoa=st.floats(-90, 90), title=st.text(st.characters(blacklist_categories=("Cs",)), max_size=30))
 def test_round_trip_property(span, elements, chord, ea, stiff, mass, store_eta, aoa, title):
     text = MINIMAL.replace("span = 0.45", f"span = {span!r}").replace("elements = 8", f"elements = {elements}")
     store = replace(_quiet(loads_case, RICH).stores[0], eta=store_eta)

@@ -24,11 +24,11 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any, Literal, get_args, get_origin
 
-import annotated_types as at
 from pydantic import BaseModel, ValidationError
 
 from flexwing.errors import InputError
-from flexwing.io.schema import NO_VALUE, TABLES, CaseDocument, did_you_mean, range_text, suspicious_values, unwrap
+from flexwing.io.schema import (NO_VALUE, TABLES, CaseDocument, did_you_mean, lengths, range_text,
+                                suspicious_values, unwrap)
 from flexwing.model import Aero, Case, Damping, Flight, PointLoad, Section, Solver, Store, Wing
 
 __all__ = ["CaseError", "CaseWarning", "case_to_toml", "load_case", "loads_case", "set_case_value",
@@ -295,12 +295,6 @@ def _resolve(loc) -> _Where:
     return where
 
 
-def _lengths(meta) -> tuple[int | None, int | None]:
-    lo = next((m.min_length for m in meta if isinstance(m, at.MinLen)), None)
-    hi = next((m.max_length for m in meta if isinstance(m, at.MaxLen)), None)
-    return lo, hi
-
-
 def _expected(bare) -> str:
     if isinstance(bare, type) and issubclass(bare, BaseModel):
         return "a table"
@@ -327,7 +321,7 @@ def _in_other_tables(name: str, owner) -> list[str]:
 
 def _unknown_key(where: _Where, value) -> tuple[str, str | None]:
     name, owner = where.name, where.owner
-    is_table = isinstance(value, dict) or (isinstance(value, list) and value and all(isinstance(v, dict) for v in value))
+    is_table = isinstance(value, dict) or _is_table_array(value)
     message = "unknown table" if owner is CaseDocument and is_table else "unknown key"
     if owner is None:
         return message, None
@@ -391,12 +385,13 @@ def _problem(err: dict, lines: dict[str, int]) -> Problem:
     elif kind == "finite_number":
         message = f"must be a finite number{unit}"
     elif kind in ("too_short", "too_long"):
-        lo, hi = _lengths(where.meta)
+        lo, hi = lengths(where.meta)
         n = len(value) if isinstance(value, (list, dict, str)) else "?"
         if lo == hi:
             message = f"expected {lo} values, got {n}"
         else:
-            message = f"needs at least {lo} entries, got {n}" if kind == "too_short" else f"allows at most {hi} entries, got {n}"
+            message = (f"needs at least {lo} entries, got {n}" if kind == "too_short"
+                       else f"allows at most {hi} entries, got {n}")
         if where.name == "sections" and kind == "too_short":
             hint = "stations run from eta = 0 to eta = 1; a uniform section is one [section] table"
     else:
@@ -457,8 +452,8 @@ def case_to_document(case: Case) -> dict:
     """The case as the nested dict of its TOML file (the inverse of validation)."""
     line = [list(p) for p in case.wing.reference_line]
     straight = len(line) == 2 and line[0] == [0, 0, 0] and line[1][0] == 0 and line[1][2] == 0 and line[1][1] > 0
-    doc: dict = {"title": case.title,
-                 "wing": ({"span": line[1][1]} if straight else {"reference_line": line}) | {"elements": case.wing.elements}}
+    wing = {"span": line[1][1]} if straight else {"reference_line": line}
+    doc: dict = {"title": case.title, "wing": wing | {"elements": case.wing.elements}}
     if len(case.wing.sections) == 1:
         doc["section"] = _table(case.wing.sections[0], TABLES["section"][1])
     else:

@@ -10,7 +10,7 @@ from typing import Literal, get_args, get_origin
 
 from pydantic import BaseModel
 
-from flexwing.io.schema import SUSPICIOUS, TABLES, range_text, unwrap
+from flexwing.io.schema import SUSPICIOUS, TABLES, lengths, range_text, unwrap
 
 _REQUIRED_TABLES = {"wing": "required", "section": "required, or [[sections]]",
                     "sections": "required, or [section]; at least 2 stations"}
@@ -51,8 +51,7 @@ def type_text(annotation, metadata=()) -> str:
     meta = list(metadata) + meta
     if get_origin(bare) is list:
         item = type_text(get_args(bare)[0])
-        lo = next((m.min_length for m in meta if hasattr(m, "min_length")), None)
-        hi = next((m.max_length for m in meta if hasattr(m, "max_length")), None)
+        lo, hi = lengths(meta)
         if lo is not None and lo == hi:
             return f"[{item} x {lo}]"
         return f"[{item}, ...]" + (f" (>= {lo})" if lo else "")

@@ -375,6 +375,13 @@ def range_text(meta) -> str:
     return ""
 
 
+def lengths(meta) -> tuple[int | None, int | None]:
+    """(min_length, max_length) of the constraints in ``meta``."""
+    lo = next((m.min_length for m in meta if isinstance(m, at.MinLen)), None)
+    hi = next((m.max_length for m in meta if isinstance(m, at.MaxLen)), None)
+    return lo, hi
+
+
 def did_you_mean(word: str, choices) -> str | None:
     """``"did you mean `x`?"`` for the closest of ``choices`` (case-insensitive), or None."""
     import difflib
