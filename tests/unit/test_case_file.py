@@ -16,6 +16,7 @@ from flexwing.cli import main
 from flexwing.errors import InputError
 from flexwing.io.case_file import (CaseError, CaseWarning, case_to_toml, load_case, loads_case, set_case_value,
                                    shipped_cases)
+from flexwing.io.schema import BUILTIN_AIRFOILS
 from flexwing.model import Case
 
 MINIMAL = """\
@@ -248,6 +249,23 @@ def test_missing_airfoil_file_is_an_error(tmp_path):
         load_case(case_file)
     assert info.value.key == "aero.airfoil"
     assert str(tmp_path / "polars" / "none.csv") in str(info.value)
+
+
+def test_builtin_airfoils_are_the_polar_library_names():
+    polar = pytest.importorskip("flexwing.aero.polar")
+    if not hasattr(polar, "builtin_names"):
+        pytest.skip("the polar library has no list of built-in names")
+    assert set(BUILTIN_AIRFOILS) == set(polar.builtin_names())
+
+
+def test_check_reads_an_airfoil_file(tmp_path, capsys):
+    pytest.importorskip("flexwing.aero.polar")
+    (tmp_path / "junk.csv").write_text("this is not a polar\n")
+    case_file = tmp_path / "case.toml"
+    case_file.write_text(MINIMAL + '\n[aero]\nairfoil = "junk.csv"\n')
+    assert main(["check", str(case_file)]) == 2
+    err = capsys.readouterr().err
+    assert "aero.airfoil" in err and "junk.csv" in err and "Traceback" not in err
 
 
 # ---- errors --------------------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """``flexwing check CASE [--json]``: validate a case file and print a short summary.
 
 Exit code 0 when the case is valid (warnings are printed to stderr), 2 when it is not (the
-error names every offending key).  With ``--json`` the summary, or the list of problems, is
+error names every offending key).  An airfoil given as a file is read as a polar.  With ``--json`` the summary, or the list of problems, is
 printed to stdout as JSON.
 """
 
@@ -37,6 +37,7 @@ def run(args) -> int:
                 print(json.dumps({"valid": False, "case": str(args.case), "problems": listed or
                                   [{"key": exc.key, "line": None, "message": str(exc), "hint": exc.hint}]}, indent=2))
             raise
+        _check_polar_file(case)
     found = [w.message for w in caught if issubclass(w.category, CaseWarning)]
     for w in caught:
         if not issubclass(w.category, CaseWarning):
@@ -51,6 +52,22 @@ def run(args) -> int:
     else:
         print(format_summary(summary, str(args.case), len(found)))
     return 0
+
+
+def _check_polar_file(case) -> None:
+    """Read an airfoil polar given as a file, so that a file that is not a polar fails here."""
+    from flexwing.io.schema import BUILTIN_AIRFOILS
+
+    if case.aero.airfoil in BUILTIN_AIRFOILS:
+        return
+    try:
+        from flexwing.aero.polar import load_polar
+    except ImportError:  # the polar library is not part of this build
+        return
+    try:
+        load_polar(case.aero.airfoil)
+    except InputError as exc:
+        raise InputError("aero.airfoil", f"{case.aero.airfoil} is not a readable polar: {exc}") from None
 
 
 def summarise(case) -> dict:
