@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from flexwing.analysis.modal import label_modes
-from flexwing.analysis.stability import AeroelasticOperator, Eigen, eigen, structural_damping
+from flexwing.analysis.stability import AeroelasticOperator, Eigen, eigen, modal_basis, structural_damping
 from flexwing.analysis.static import solve_static
 from flexwing.errors import ConvergenceError, InputError
 from flexwing.model import Case
@@ -34,6 +34,7 @@ from flexwing.structure.mesh import build_beam
 
 APPROACHES = ("linear", "self-weight", "nonlinear", "incremental")
 REAL_TOL = 1e-6  # |Im s| / |s| below which an eigenvalue is counted as real
+GROWTH_TOL = 1e-7  # damping ratio below -GROWTH_TOL counts as unstable
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,7 +77,8 @@ class FlutterResult:
 class _Evaluator:
     """Equilibrium + eigenvalues at a speed, for one approach (with caching/continuation)."""
 
-    def __init__(self, case: Case, approach: str, u0: float | None, model_name: str | None, n_modes: int):
+    def __init__(self, case: Case, approach: str, u0: float | None, model_name: str | None, n_modes: int,
+                 n_basis: int | None = 30):
         if approach not in APPROACHES:
             raise InputError("approach", f"unknown approach {approach!r}", value=approach,
                              hint=f"allowed: {', '.join(APPROACHES)}")
@@ -90,6 +92,7 @@ class _Evaluator:
         self.model, _ = make_aero_model(case, model_name)
         self.beam = build_beam(case)
         self.n_modes = n_modes
+        self.n_basis = n_basis
         self.gravity = approach != "linear"
         self._frozen = None
         self._last_eq = None
@@ -121,16 +124,25 @@ class _Evaluator:
                 "the speed may be past divergence", result=eq)
         return eq
 
-    def at(self, U: float) -> SpeedPoint:
-        eq = self.equilibrium(U)
-        state = BeamState.reference(self.beam) if eq is None else eq.state
-        op = AeroelasticOperator(self.case, self.beam, self.model, speed=U, gravity=self.gravity)
+    def structure_about(self, eq):
+        """(K, M, modal basis, omega^2, damping) of the structure about an equilibrium (cached)."""
         key = id(eq)
         if key not in self._damping_cache:
-            struct = AeroelasticOperator(self.case, self.beam, self.model, speed=0.0, gravity=self.gravity)
-            lin0 = struct.linearise(state)
-            self._damping_cache = {key: structural_damping(self.case, lin0.K, lin0.M)}
-        lin = op.linearise(state, damping=self._damping_cache[key])
+            from flexwing.analysis.modal import mass_matrix
+            from flexwing.analysis.system import StructuralSystem
+
+            state = BeamState.reference(self.beam) if eq is None else eq.state
+            K = StructuralSystem(self.case, beam=self.beam, gravity=self.gravity).jacobian(state).toarray()
+            M = mass_matrix(self.beam, state)
+            w2, Phi = modal_basis(K, M, self.n_basis or K.shape[0])
+            self._damping_cache = {key: (state, K, M, Phi, w2, structural_damping(self.case, K, M), eq)}
+        return self._damping_cache[key]
+
+    def at(self, U: float) -> SpeedPoint:
+        eq = self.equilibrium(U)
+        state, K, M, Phi, w2, C, _ = self.structure_about(eq)
+        op = AeroelasticOperator(self.case, self.beam, self.model, speed=U, gravity=self.gravity)
+        lin = op.linearise(state, damping=C, basis=Phi if self.n_basis else None, M=M)
         return SpeedPoint(U, eigen(lin, U), eq)
 
 
@@ -165,6 +177,7 @@ def flutter_sweep(
     u0: float | None = None,
     model: str | None = None,
     n_modes: int = 8,
+    n_basis: int | None = 30,
     tolerance: float = 0.01,
     refine: bool = True,
     progress: Callable[[SpeedPoint], None] | None = None,
@@ -176,7 +189,7 @@ def flutter_sweep(
     if speeds[0] <= 0:
         speeds = speeds.copy()
         speeds[0] = max(1e-3, 1e-3 * speeds[1])  # the strip model needs U > 0
-    ev = _Evaluator(case, approach, u0, model, n_modes)
+    ev = _Evaluator(case, approach, u0, model, n_modes, n_basis)
     points: list[SpeedPoint] = []
     failed: list[float] = []
     messages: list[str] = []
@@ -206,14 +219,7 @@ def flutter_sweep(
         vals, vecs = pt.eigen.values[idx], pt.eigen.vectors[:, idx]
         branches.append(vals)
     branches = np.array(branches)
-    shapes = []
-    beam = ev.beam
-    st0 = points[0].equilibrium.state if points[0].equilibrium is not None else BeamState.reference(beam)
-    for j in start:
-        phi = np.zeros((beam.n_node, 6))
-        phi[1:] = first.vectors[:, j].real.reshape(-1, 6) if np.any(first.vectors[:, j].real) else first.vectors[:, j].imag.reshape(-1, 6)
-        shapes.append(phi)
-    kinds, orders, _ = label_modes(None, shapes, beam, st0)
+    kinds, orders = _branch_labels(ev, points[0], vecs_first=first.vectors[:, start])
 
     # ---- crossings
     flutter = divergence = None
@@ -223,14 +229,16 @@ def flutter_sweep(
     oscillatory_branch = np.array([_oscillatory(branches[:, j]).all() for j in range(branches.shape[1])])
     crossing = []
     for j in range(branches.shape[1]):
-        pos = np.flatnonzero(sig[:, j] > 0)
+        # unstable: damping ratio below -GROWTH_TOL (an undamped mode, e.g. lag without drag or
+        # structural damping, sits at zero within round-off and must not count)
+        pos = np.flatnonzero(sig[:, j] > GROWTH_TOL * np.abs(branches[:, j]))
         if pos.size and pos[0] > 0:
             crossing.append((pos[0], j))
     # divergence: any real eigenvalue with Re > 0 (not necessarily among tracked branches)
     div_idx = None
     for i, pt in enumerate(points):
         v = pt.eigen.values
-        if np.any((~_oscillatory(v)) & (v.real > 1e-9)):
+        if np.any((~_oscillatory(v)) & (v.real > GROWTH_TOL * np.maximum(np.abs(v), 1.0))):
             div_idx = i
             break
 
@@ -302,6 +310,22 @@ def flutter_sweep(
         divergence_speed=divergence, flutter_equilibrium=fl_eq, flutter_vector=fl_vec,
         failed_speeds=tuple(failed), messages=tuple(messages),
     )
+
+
+def _branch_labels(ev: "_Evaluator", point: SpeedPoint, vecs_first: np.ndarray):
+    """Kind and order of each branch: those of the in vacuo mode (about the same equilibrium)
+    its eigenvector correlates with best at the first speed."""
+    state, K, M, Phi, w2, _, _ = ev.structure_about(point.equilibrium)
+    n = min(Phi.shape[1], max(3 * vecs_first.shape[1], 12))
+    shapes = []
+    for j in range(n):
+        phi = np.zeros((ev.beam.n_node, 6))
+        phi[1:] = Phi[:, j].reshape(-1, 6)
+        shapes.append(phi)
+    kinds, orders, _ = label_modes(None, shapes, ev.beam, state)
+    mac = _mac(vecs_first, Phi[:, :n].astype(complex))
+    best = np.argmax(mac, axis=1)
+    return [kinds[b] for b in best], [orders[b] for b in best]
 
 
 def _vec_of(eig: Eigen, value: complex) -> np.ndarray:

@@ -32,12 +32,15 @@ from flexwing.numerics import ColouredPattern, cs_jacobian
 
 @dataclass(frozen=True, eq=False)
 class LinearSystem:
+    """B y' = A y with y = [eta, eta', dX]; the displacements are q = basis @ eta."""
+
     A: np.ndarray
     B: np.ndarray
-    n_free: int
+    n_free: int  # size of the structural coordinates eta (modal or nodal)
     n_aero: int
     K: np.ndarray
     M: np.ndarray
+    basis: np.ndarray | None = None  # (n_dof, n_free) modal basis, None for nodal coordinates
 
 
 def _pattern(beam, n_s: int) -> sp.csr_matrix:
@@ -100,16 +103,27 @@ class AeroelasticOperator:
         r = r[1:].reshape(-1)
         return r if out_X is None else np.concatenate((r, out_X))
 
-    def linearise(self, state, *, damping: np.ndarray | None = None) -> LinearSystem:
+    def linearise(self, state, *, damping: np.ndarray | None = None, basis: np.ndarray | None = None,
+                  M: np.ndarray | None = None) -> LinearSystem:
+        """The first-order system about ``state``; with ``basis`` (n_dof, k) the structure is
+        projected on those modes (Galerkin), the aerodynamic states are kept in full."""
         X_eq = self.steady_states(state)
-        nf = self.structure.n_free
+        nq = self.structure.n_free
         J = cs_jacobian(lambda z: self.residual(state, X_eq, z), self.pattern).toarray()
         na = X_eq.size
-        K = J[:nf, :nf]
-        Ca = J[:nf, nf:2 * nf]
-        KX = J[:nf, 2 * nf:]
-        M = mass_matrix(self.beam, state)
+        K = J[:nq, :nq]
+        Ca = J[:nq, nq:2 * nq]
+        KX = J[:nq, 2 * nq:]
+        G = J[nq:, :]
+        M = mass_matrix(self.beam, state) if M is None else M
         C = Ca + (damping if damping is not None else 0.0)
+        nf = nq
+        if basis is not None:
+            P = basis
+            K, C, M, KX = P.T @ K @ P, P.T @ C @ P, P.T @ M @ P, P.T @ KX
+            if na:
+                G = np.concatenate((G[:, :nq] @ P, G[:, nq:2 * nq] @ P, G[:, 2 * nq:]), axis=1)
+            nf = P.shape[1]
         n = 2 * nf + na
         A = np.zeros((n, n))
         A[:nf, nf:2 * nf] = np.eye(nf)
@@ -117,10 +131,17 @@ class AeroelasticOperator:
         A[nf:2 * nf, nf:2 * nf] = -C
         if na:
             A[nf:2 * nf, 2 * nf:] = -KX
-            A[2 * nf:, :] = J[nf:, :]
+            A[2 * nf:, :] = G
         B = np.eye(n)
         B[nf:2 * nf, nf:2 * nf] = M
-        return LinearSystem(A, B, nf, na, K, M)
+        return LinearSystem(A, B, nf, na, K, M, basis)
+
+
+def modal_basis(K_struct: np.ndarray, M: np.ndarray, n: int):
+    """The ``n`` lowest undamped modes (omega^2, Phi) of (K, M), mass-normalised."""
+    n = min(n, K_struct.shape[0])
+    w2, Phi = sla.eigh(0.5 * (K_struct + K_struct.T), M, subset_by_index=[0, n - 1])
+    return w2, Phi
 
 
 def structural_damping(case, K_struct: np.ndarray, M: np.ndarray) -> np.ndarray | None:
@@ -162,6 +183,8 @@ def eigen(lin: LinearSystem, speed: float, *, keep_real: bool = True) -> Eigen:
     ok = np.isfinite(w) & (w.imag >= -1e-9 * np.maximum(np.abs(w), 1.0))
     w, V = w[ok], V[:, ok]
     q = V[: lin.n_free]
+    if lin.basis is not None:
+        q = lin.basis @ q
     # discard eigenvectors that live in the aerodynamic states only (lag poles); keep modes
     # with a structural part, normalised
     sn = np.linalg.norm(q, axis=0)

@@ -183,7 +183,9 @@ def build_beam(case: Case) -> BeamModel:
     J_sec = np.zeros((eta_mid.size, 3, 3))
     J_sec[:, 0, 0] = props["inertia_flap"]
     J_sec[:, 1, 1] = props["inertia_twist"]
-    J_sec[:, 2, 2] = props["inertia_lag"]
+    # inertia_twist is about the elastic axis (it includes m d^2, as the case file says);
+    # inertia_lag is taken about the centre of mass, so the chordwise offset adds m d^2 here
+    J_sec[:, 2, 2] = props["inertia_lag"] + mu * d**2
     for side in (0, 1):
         nodes = conn[:, side]
         half = 0.5 * L0
