@@ -1,0 +1,457 @@
+"""3-D views of the wing: deformed configurations, mode shapes and animations.
+
+The wing is drawn from the beam state as its elastic (reference) line, one chord line per
+node from the leading edge, at ``-elastic_axis * chord`` along the section's chordwise axis
+e1, to the trailing edge, at ``(1 - elastic_axis) * chord``, a ribbon surface between
+consecutive chords, and the stores as markers.  The section frame of node i is
+``R(p_i) E_e`` (the nodal rotation applied to the reference frame of its inboard element).
+Axes are drawn to true scale (equal lengths in x, y and z) unless ``true_scale=False``.
+
+Mode shapes are drawn as the equilibrium moved by a scaled mode shape through the exponential
+map of the nodal spins (the same update the solvers use), so large amplitudes stay rigid-section
+motions.  Animations are GIFs (Pillow) or, when ffmpeg is installed, MP4 files.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from flexwing.errors import InputError
+from flexwing.plot.common import axes, benchmark, finish, mode_label, new_figure
+
+__all__ = ["animate_mode", "animate_states", "animate_history", "plot_flutter_mode", "plot_mode", "plot_modes",
+           "plot_wing", "section_lines"]
+
+_DEFORMED = "tab:blue"
+_REFERENCE = "0.6"
+_STORE = "tab:red"
+
+
+# ---- geometry ----------------------------------------------------------------------------------
+
+
+def _node_element(beam) -> np.ndarray:
+    return np.clip(np.arange(beam.n_node) - 1, 0, beam.n_elem - 1)
+
+
+def section_lines(beam, state, *, scale: float = 1.0):
+    """(elastic line, leading edges, trailing edges), each (n_node, 3) in m.
+
+    ``scale`` magnifies displacements and rotations about the reference configuration (1: true).
+    """
+    from flexwing.structure.rotations import quat_from_rotvec, quat_to_matrix, rotvec_from_quat
+
+    x = np.asarray(state.x, float).real
+    p = np.asarray(state.p, float).real
+    if scale != 1.0:
+        x = beam.X0 + scale * (x - beam.X0)
+        p = quat_from_rotvec(scale * rotvec_from_quat(p))
+    e = _node_element(beam)
+    F = quat_to_matrix(p) @ beam.E[e]
+    e1 = F[:, :, 0]
+    c, ea = beam.chord[e], beam.elastic_axis[e]
+    le = x - (ea * c)[:, None] * e1
+    te = x + ((1.0 - ea) * c)[:, None] * e1
+    return x, le, te, F
+
+
+def _store_points(beam, state, case, *, scale: float = 1.0) -> np.ndarray:
+    x, _, _, F = section_lines(beam, state, scale=scale)
+    pts = []
+    for k, i in enumerate(np.asarray(beam.store_node, int)):
+        off = np.zeros(3)
+        if case is not None and k < len(case.stores):
+            a, b = case.stores[k].offset
+            off = a * F[i][:, 0] + b * F[i][:, 2]
+        pts.append(x[i] + off)
+    return np.array(pts).reshape(-1, 3)
+
+
+def _draw(ax, beam, state, *, case=None, colour=_DEFORMED, alpha=0.45, label=None, ribbon=True, chords=True,
+          store=True, scale=1.0, linewidth=1.8, zorder=2):
+    """Draw one configuration; returns every point drawn (for the limits)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    x, le, te, _ = section_lines(beam, state, scale=scale)
+    ax.plot(x[:, 0], x[:, 1], x[:, 2], color=colour, lw=linewidth, label=label, zorder=zorder)
+    if chords:
+        for a, b in zip(le, te):
+            ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=colour, lw=0.7, alpha=min(1.0, alpha + 0.3))
+        ax.plot(le[:, 0], le[:, 1], le[:, 2], color=colour, lw=0.8, alpha=min(1.0, alpha + 0.3))
+        ax.plot(te[:, 0], te[:, 1], te[:, 2], color=colour, lw=0.8, alpha=min(1.0, alpha + 0.3))
+    if ribbon:
+        quads = [[le[i], le[i + 1], te[i + 1], te[i]] for i in range(len(x) - 1)]
+        ax.add_collection3d(Poly3DCollection(quads, facecolor=colour, edgecolor="none", alpha=alpha))
+    pts = [x, le, te]
+    if store and len(beam.store_node):
+        s = _store_points(beam, state, case, scale=scale)
+        ax.scatter(s[:, 0], s[:, 1], s[:, 2], color=_STORE, marker="o", s=40, depthshade=False, zorder=5,
+                   label="store" if label is not None else None)
+        pts.append(s)
+    return np.concatenate(pts)
+
+
+def _limits(ax, pts: np.ndarray, *, true_scale: bool = True, span: float | None = None):
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    rng = hi - lo
+    floor = 0.06 * (span if span else max(rng.max(), 1e-9))
+    rng = np.maximum(rng, floor)
+    mid = 0.5 * (lo + hi)
+    lo, hi = mid - 0.55 * rng, mid + 0.55 * rng
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    if true_scale:
+        ax.set_box_aspect(tuple(hi - lo), zoom=1.0)
+    else:
+        ax.set_box_aspect((1, 2, 1), zoom=0.95)
+
+
+def _labels(ax):
+    from matplotlib.ticker import MaxNLocator
+
+    ax.set_xlabel("x, aft (m)", labelpad=2, fontsize=8)
+    ax.set_ylabel("y, span (m)", labelpad=6, fontsize=8)
+    ax.set_zlabel("z, up (m)", labelpad=2, fontsize=8)
+    for axis, n in ((ax.xaxis, 2), (ax.yaxis, 5), (ax.zaxis, 3)):
+        axis.set_major_locator(MaxNLocator(n))
+    ax.tick_params(labelsize=7, pad=0)
+
+
+def _span(beam) -> float:
+    return float(np.sum(beam.L0))
+
+
+def _reference_state(beam):
+    from flexwing.structure.beam import BeamState
+
+    return BeamState.reference(beam)
+
+
+# ---- deformed wing -----------------------------------------------------------------------------
+
+
+def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: bool = True, chords: bool = True,
+              scale: float = 1.0, view=(18, -32), true_scale: bool = True, title: str | None = None,
+              colours=None, svg: bool = False, figsize=(8.0, 4.8)):
+    """The deformed wing of a static result (or of each result of a list: seed Fig. 8).
+
+    ``reference`` draws the undeformed wing in grey; ``scale`` magnifies displacements and
+    rotations (noted in the title when not 1).  Returns the 3-D Axes.
+    """
+    results = list(result) if isinstance(result, (list, tuple)) else [result]
+    if not results:
+        raise InputError("result", "nothing to draw")
+    created = ax is None
+    fig, ax = axes(ax, figsize=figsize, projection="3d")
+    beam = results[0].beam
+    case = getattr(results[0], "case", None)
+    pts = []
+    if reference:
+        pts.append(_draw(ax, beam, _reference_state(beam), case=case, colour=_REFERENCE, alpha=0.18,
+                         label="reference (undeformed)", store=False, linewidth=1.0, zorder=1))
+    if colours is None:
+        import matplotlib
+
+        cmap = matplotlib.colormaps["viridis"]
+        colours = [_DEFORMED] if len(results) == 1 else [cmap(0.1 + 0.8 * k / (len(results) - 1)) for k in range(len(results))]
+    for k, (r, col) in enumerate(zip(results, colours)):
+        lab = f"U = {r.speed:g} m/s" + ("" if r.converged else " (not converged)")
+        pts.append(_draw(ax, r.beam, r.state, case=case, colour=col, label=lab, ribbon=ribbon, chords=chords,
+                         store=True, scale=scale, alpha=0.45 if len(results) == 1 else 0.3))
+    _limits(ax, np.concatenate(pts), true_scale=true_scale, span=_span(beam))
+    _labels(ax)
+    ax.view_init(*view)
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles))
+    ax.legend(uniq.values(), uniq.keys(), loc="upper left", fontsize=8, frameon=False)
+    if title is None:
+        name = (case.title if case is not None and case.title else "wing")
+        if len(results) == 1:
+            r = results[0]
+            ux, uy, uz = r.tip_displacement
+            title = (f"{name}: U = {r.speed:g} m/s\ntip displacement uz = {1e3 * uz:.4g} mm, "
+                     f"tip twist = {r.tip_twist_deg:.3g}°")
+        else:
+            title = f"{name}: static equilibria"
+        if scale != 1.0:
+            title += f"  (displacements ×{scale:g})"
+    ax.set_title(title, fontsize=10)
+    finish(fig, file, svg=svg, created=created)
+    return ax
+
+
+# ---- modes -------------------------------------------------------------------------------------
+
+
+def _modal_beam_state(result, beam=None, case=None):
+    """(beam, equilibrium state, case) of a modal result."""
+    eq = getattr(result, "equilibrium", None)
+    beam = beam or getattr(result, "beam", None) or (eq.beam if eq is not None else None)
+    case = case or (eq.case if eq is not None else None)
+    if beam is None and case is not None:
+        from flexwing.structure.mesh import build_beam
+
+        beam = build_beam(case)
+    if beam is None:
+        raise InputError("beam", "modes about the undeformed wing carry no mesh: pass beam= or case=")
+    state = eq.state if eq is not None and eq.beam is beam else _reference_state(beam)
+    return beam, state, case
+
+
+def mode_amplitude(beam, shape: np.ndarray, *, fraction: float = 0.15, max_rotation: float = 0.7) -> float:
+    """A drawing amplitude for a mode shape: the largest translation ``fraction`` of the span,
+    or the largest rotation ``max_rotation`` rad, whichever is smaller."""
+    t = np.abs(shape[:, :3]).max()
+    r = np.abs(shape[:, 3:]).max()
+    a = [fraction * _span(beam) / t] if t > 0 else []
+    if r > 0:
+        a.append(max_rotation / r)
+    return float(min(a)) if a else 0.0
+
+
+def _moved(state, shape, amplitude):
+    return state.updated(amplitude * np.asarray(shape, float))
+
+
+def _pick(result, mode):
+    modes = result.modes
+    if isinstance(mode, str):  # "flap 1" / "flap1"
+        text = mode.replace("_", " ").strip()
+        kind = text.rstrip("0123456789 ").strip()
+        order = int(text[len(kind):].strip() or 1)
+        return result.first(kind, order) if hasattr(result, "first") else next(
+            m for m in modes if m.kind == kind and m.order == order)
+    k = int(mode)
+    if not 1 <= k <= len(modes):
+        raise InputError("mode", f"mode {k} is not among the {len(modes)} computed (numbered from 1)", value=k)
+    return modes[k - 1]
+
+
+def _mode_title(m, ref) -> str:
+    t = f"{mode_label(m.kind, m.order)}: {m.frequency_hz:.4g} Hz"
+    if ref:
+        seed = ref.get("frequencies_hz", {}).get((m.kind, m.order))
+        exp = ref.get("experiment_hz", {}).get((m.kind, m.order))
+        bits = ([f"seed {seed:g}"] if seed else []) + ([f"exp. {exp:g}"] if exp else [])
+        if bits:
+            t += "\n(" + ", ".join(bits) + " Hz)"
+    return t
+
+
+def plot_mode(result, mode=1, *, ax=None, file=None, beam=None, case=None, amplitude: float | None = None,
+              both_sides: bool = True, view=(18, -32), true_scale: bool = True, svg: bool = False, figsize=(6, 5)):
+    """One mode shape: the equilibrium (grey) and it moved by +/- the scaled mode shape.
+
+    ``mode`` is a number from 1 or a label such as ``"twist 1"``.  Returns the 3-D Axes.
+    """
+    beam, state, case = _modal_beam_state(result, beam, case)
+    m = _pick(result, mode)
+    a = mode_amplitude(beam, m.shape) if amplitude is None else float(amplitude)
+    created = ax is None
+    fig, ax = axes(ax, figsize=figsize, projection="3d")
+    pts = [_draw(ax, beam, state, case=case, colour=_REFERENCE, alpha=0.2, label="equilibrium", store=False, linewidth=1.0)]
+    pts.append(_draw(ax, beam, _moved(state, m.shape, a), case=case, colour=_DEFORMED, label="+ mode", alpha=0.45))
+    if both_sides:
+        pts.append(_draw(ax, beam, _moved(state, m.shape, -a), case=case, colour="tab:orange", label="− mode",
+                         alpha=0.25, chords=False, store=False))
+    _limits(ax, np.concatenate(pts), true_scale=true_scale, span=_span(beam))
+    _labels(ax)
+    ax.view_init(*view)
+    ax.set_title(_mode_title(m, benchmark(case)), fontsize=9)
+    finish(fig, file, svg=svg, created=created)
+    return ax
+
+
+def plot_modes(result, *, modes=None, n: int = 6, file=None, beam=None, case=None, ncols: int = 3,
+               view=(18, -32), true_scale: bool = True, svg: bool = False, title: str | None = None):
+    """A grid of mode shapes (the first ``n``, or the numbers/labels in ``modes``).  Returns the Figure.
+
+    Titles give each mode's frequency and, for a benchmark wing, the published values (seed
+    Table 1 for the Tang & Dowell wing).
+    """
+    beam, state, case = _modal_beam_state(result, beam, case)
+    picks = list(modes) if modes is not None else list(range(1, min(n, len(result.modes)) + 1))
+    if not picks:
+        raise InputError("modes", "no mode to draw")
+    ncols = max(1, min(ncols, len(picks)))
+    nrows = -(-len(picks) // ncols)
+    fig = new_figure(figsize=(4.4 * ncols, 3.1 * nrows + 0.5), layout="constrained")
+    for k, mode in enumerate(picks):
+        ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
+        plot_mode(result, mode, ax=ax, beam=beam, case=case, view=view, true_scale=true_scale)
+        if k:
+            ax.get_legend() and ax.get_legend().remove()
+        else:
+            ax.legend(loc="upper left", fontsize=7, frameon=False)
+    if title is None:
+        eq = getattr(result, "equilibrium", None)
+        about = "undeformed wing" if eq is None else f"equilibrium at U = {eq.speed:g} m/s"
+        name = case.title if case is not None and case.title else "wing"
+        title = f"{name}: modes about the {about}"
+    fig.suptitle(title, fontsize=11)
+    finish(fig, file, svg=svg)
+    return fig
+
+
+def plot_flutter_mode(result, *, ax=None, file=None, beam=None, case=None, phase_deg: float = 0.0,
+                      amplitude: float | None = None, view=(18, -32), svg: bool = False, figsize=(7, 5.5)):
+    """The equilibrium at the flutter speed and the flutter eigenvector on it (seed Fig. 10).
+
+    The shape drawn is ``Re(phi e^{i phase})``.  Returns the 3-D Axes.
+    """
+    if result.flutter_vector is None:
+        raise InputError("result", "no flutter point in this result (no crossing in the speed range)")
+    eq = result.flutter_equilibrium
+    beam = beam or (eq.beam if eq is not None else None)
+    case = case or (eq.case if eq is not None else None)
+    if beam is None:
+        if case is None:
+            raise InputError("beam", "the flutter result carries no mesh (linear approach): pass beam= or case=")
+        from flexwing.structure.mesh import build_beam
+
+        beam = build_beam(case)
+    state = eq.state if eq is not None else _reference_state(beam)
+    phi = np.zeros((beam.n_node, 6), complex)
+    phi[1:] = np.asarray(result.flutter_vector).reshape(-1, 6)
+    phi = _normalise_complex(phi)
+    shape = (phi * np.exp(1j * np.deg2rad(phase_deg))).real
+    a = mode_amplitude(beam, shape) if amplitude is None else amplitude
+    created = ax is None
+    fig, ax = axes(ax, figsize=figsize, projection="3d")
+    pts = [_draw(ax, beam, _reference_state(beam), colour=_REFERENCE, alpha=0.15, label="reference (undeformed)",
+                 store=False, linewidth=1.0),
+           _draw(ax, beam, state, case=case, colour="tab:green", alpha=0.3, label=f"equilibrium at {result.flutter_speed:.4g} m/s"),
+           _draw(ax, beam, _moved(state, shape, a), case=case, colour=_DEFORMED, alpha=0.45, label="flutter mode")]
+    _limits(ax, np.concatenate(pts), span=_span(beam))
+    _labels(ax)
+    ax.view_init(*view)
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles))
+    ax.legend(uniq.values(), uniq.keys(), loc="upper left", fontsize=8, frameon=False)
+    ax.set_title(f"flutter ({result.approach}): {result.flutter_speed:.4g} m/s, {result.flutter_frequency_hz:.4g} Hz, "
+                 f"{result.flutter_mode or ''} branch", fontsize=10)
+    finish(fig, file, svg=svg, created=created)
+    return ax
+
+
+def _normalise_complex(phi: np.ndarray) -> np.ndarray:
+    """Complex shape scaled so that its largest translation is 1 and real."""
+    t = phi[:, :3].reshape(-1)
+    k = int(np.argmax(np.abs(t))) if np.any(t) else int(np.argmax(np.abs(phi.reshape(-1))))
+    ref = (t if np.any(t) else phi.reshape(-1))[k]
+    return phi / ref
+
+
+# ---- animations --------------------------------------------------------------------------------
+
+
+def _writer(path: Path, fps: int):
+    from matplotlib import animation
+
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    if suffix == ".mp4":
+        if not animation.writers.is_available("ffmpeg"):
+            raise InputError(str(path), "writing MP4 needs ffmpeg, which is not installed", hint="write a .gif instead")
+        return animation.FFMpegWriter(fps=fps)
+    raise InputError(str(path), "an animation is written as .gif (or .mp4 when ffmpeg is installed)")
+
+
+def animate_states(beam, states, *, file, times=None, case=None, fps: int = 15, scale: float = 1.0,
+                   reference: bool = True, title: str | None = None, view=(18, -32), true_scale: bool = True,
+                   dpi: int = 90, figsize=(6.4, 5.0)) -> Path:
+    """An animation of a sequence of configurations (a time history or a mode cycle).
+
+    ``states`` is a sequence of beam states, or a pair of arrays ``(positions (n_t, n_node, 3),
+    rotations (n_t, n_node, 4))`` (nodal rotation quaternions relative to the reference, scalar
+    first).  ``times`` (s) labels the frames.  Returns the file written.
+    """
+    from flexwing.structure.beam import BeamState
+
+    if isinstance(states, tuple) and len(states) == 2 and np.ndim(states[0]) == 3:
+        X, P = np.asarray(states[0], float), np.asarray(states[1], float)
+        states = [BeamState(x, p) for x, p in zip(X, P)]
+    states = list(states)
+    if not states:
+        raise InputError("states", "no configuration to animate")
+    path = Path(file)
+    writer = _writer(path, fps)
+    fig = new_figure(figsize=figsize)
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    # fixed limits over the whole sequence
+    allpts = []
+    for s in states[:: max(1, len(states) // 40)] + [states[-1]]:
+        x, le, te, _ = section_lines(beam, s, scale=scale)
+        allpts.append(np.concatenate((x, le, te)))
+    allpts.append(beam.X0)
+    allpts = np.concatenate(allpts)
+    ref = _reference_state(beam)
+
+    def draw(k):
+        ax.cla()
+        if reference:
+            _draw(ax, beam, ref, colour=_REFERENCE, alpha=0.15, store=False, linewidth=1.0)
+        _draw(ax, beam, states[k], case=case, colour=_DEFORMED, alpha=0.45, scale=scale)
+        _limits(ax, allpts, true_scale=true_scale, span=_span(beam))
+        _labels(ax)
+        ax.view_init(*view)
+        head = title or (case.title if case is not None and case.title else "wing")
+        stamp = f"t = {times[k]:.3f} s" if times is not None else f"frame {k + 1}/{len(states)}"
+        ax.set_title(f"{head}\n{stamp}" + (f"  (displacements ×{scale:g})" if scale != 1 else ""), fontsize=9)
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        with writer.saving(fig, tmp, dpi):
+            for k in range(len(states)):
+                draw(k)
+                writer.grab_frame()
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def animate_mode(result, mode=1, *, file, beam=None, case=None, frames: int = 24, fps: int = 12,
+                 amplitude: float | None = None, **options) -> Path:
+    """One cycle of a mode shape about its equilibrium, as an animation.  Returns the file."""
+    beam, state, case = _modal_beam_state(result, beam, case)
+    m = _pick(result, mode)
+    a = mode_amplitude(beam, m.shape) if amplitude is None else float(amplitude)
+    phases = np.linspace(0.0, 2 * np.pi, frames, endpoint=False)
+    states = [_moved(state, m.shape, a * np.sin(ph)) for ph in phases]
+    title = options.pop("title", None) or _mode_title(m, benchmark(case)).replace("\n", " ")
+    return animate_states(beam, states, file=file, case=case, fps=fps, title=title, **options)
+
+
+def animate_history(history, *, file, beam=None, case=None, every: int = 1, **options) -> Path:
+    """Animation of a time history: any object with ``beam`` (or give ``beam=``), times ``t``
+    or ``times`` (s), and either ``states`` or nodal ``positions`` (n_t, n_node, 3) with
+    ``rotations`` (n_t, n_node, 4) quaternions.  ``every`` keeps one frame in so many."""
+    beam = beam or getattr(history, "beam", None)
+    if beam is None:
+        raise InputError("beam", "the time history carries no mesh: pass beam=")
+    case = case or getattr(history, "case", None)
+    times = next((getattr(history, n) for n in ("times", "t", "time") if getattr(history, n, None) is not None), None)
+    if getattr(history, "states", None) is not None:
+        states = list(history.states)
+    else:
+        X = next((getattr(history, n) for n in ("positions", "x") if getattr(history, n, None) is not None), None)
+        P = next((getattr(history, n) for n in ("rotations", "p", "quaternions") if getattr(history, n, None) is not None), None)
+        if X is None or P is None:
+            raise InputError("history", "needs states, or positions and rotations (quaternions)")
+        from flexwing.structure.beam import BeamState
+
+        states = [BeamState(x, p) for x, p in zip(np.asarray(X), np.asarray(P))]
+    sel = slice(None, None, max(1, int(every)))
+    t = None if times is None else np.asarray(times)[sel]
+    return animate_states(beam, states[sel], file=file, times=t, case=case, **options)
