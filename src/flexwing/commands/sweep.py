@@ -1,0 +1,158 @@
+"""``flexwing sweep``: one analysis over a grid of case-file values, on local cores or a Dask cluster."""
+
+from __future__ import annotations
+
+import sys
+from contextlib import ExitStack
+
+import numpy as np
+
+from flexwing.commands._common import add_case_argument, load_case_arg, parse_range, print_json, print_table, progress
+from flexwing.errors import ConvergenceError, InputError
+
+ANALYSES = ("modes", "static", "flutter", "simulate")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="an analysis over a grid of case values (store position, stiffness, ...)",
+                       description="Run an analysis at every point of a grid of case-file values; the points run "
+                                   "in parallel on the local cores or on a Dask cluster.")
+    add_case_argument(p)
+    p.add_argument("--vary", action="append", metavar="KEY=SPEC", required=True,
+                   help="a case key and its values: start:stop:count (both ends included) or a comma list, "
+                        "e.g. store.0.eta=0.25:1:16; several --vary make a full grid")
+    p.add_argument("--zip", action="store_true", help="pair the --vary lists (same lengths) instead of a full grid")
+    p.add_argument("--analysis", required=True, choices=ANALYSES, help="what to compute at each point")
+    a = p.add_argument_group("analysis options")
+    a.add_argument("--n", type=int, default=6, help="modes: number of modes (default 6)")
+    a.add_argument("--undeformed", action="store_true", help="modes: about the undeformed wing")
+    a.add_argument("--speed", type=float,
+                   help="static: airspeed (m/s; default each case's flight.speed); simulate: airspeed")
+    a.add_argument("--linear-structure", action="store_true", help="static: small-displacement structure")
+    a.add_argument("--speeds", help="flutter: speed sweep start:stop:count (m/s)")
+    a.add_argument("--approach", default="nonlinear", choices=["linear", "self-weight", "nonlinear", "incremental"],
+                   help="flutter: prestress of the linearisation (default nonlinear)")
+    a.add_argument("--u0", type=float, help="flutter: prestress speed (m/s) of the incremental approach")
+    a.add_argument("--modes", type=int, default=8, help="flutter: number of modes to track (default 8)")
+    a.add_argument("--tolerance", type=float, default=0.01, help="flutter: speed tolerance (m/s, default 0.01)")
+    a.add_argument("--t-end", type=float, help="simulate: duration (s)")
+    a.add_argument("--dt", type=float, help="simulate: time step (s)")
+    w = p.add_mutually_exclusive_group()
+    w.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1 = no parallelism)")
+    w.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--out", metavar="DIR", help="keep every finished point and the table in this folder")
+    p.add_argument("--resume", action="store_true", help="finish the sweep in --out, reusing its finished points")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.set_defaults(func=run_sweep)
+
+
+def parse_vary(items: list[str]) -> dict[str, list]:
+    """``KEY=SPEC`` strings to {key: values}; SPEC is numeric (``parse_range``) or a list of names."""
+    vary = {}
+    for item in items:
+        key, sep, spec = item.partition("=")
+        key, spec = key.strip(), spec.strip()
+        if not sep or not key or not spec:
+            raise InputError("--vary", f"cannot read {item!r}", value=item,
+                             hint="write KEY=SPEC, e.g. store.0.eta=0.25:1:16 or section.GJ=0.8,0.9,1.0")
+        if key in vary:
+            raise InputError("--vary", f"{key} is varied twice", value=item)
+        try:
+            values = parse_range(spec, key).tolist()
+            if not any(c in spec for c in ".eEnN"):  # integers as written (wing.elements=6,8)
+                values = [int(v) for v in values] if all(float(v).is_integer() for v in values) else values
+        except InputError:
+            if ":" in spec:
+                raise
+            values = [v.strip() for v in spec.split(",") if v.strip()]  # names, e.g. aero.model=steady,riso
+        vary[key] = values
+    return vary
+
+
+def analysis_from_args(args):
+    from flexwing.analysis.sweep import analysis_named, available
+
+    if args.analysis == "simulate" and not available("simulate"):
+        raise InputError("--analysis", "simulate is not available yet: this version of flexwing has no time "
+                         "marching (flexwing.analysis.transient)", hint="sweep modes, static or flutter")
+    options = {"n": args.n, "undeformed": args.undeformed, "speed": args.speed,
+               "linear_structure": args.linear_structure, "approach": args.approach, "u0": args.u0,
+               "n_modes": args.modes, "tolerance": args.tolerance, "t_end": args.t_end, "dt": args.dt}
+    if args.analysis == "flutter":
+        if not args.speeds:
+            raise InputError("--speeds", "a flutter sweep needs the speeds", hint="e.g. --speeds 5:45:41")
+        if args.tolerance <= 0:
+            raise InputError("--tolerance", f"must be > 0, got {args.tolerance}", value=args.tolerance)
+        options["speeds"] = parse_range(args.speeds, "--speeds", minimum=0.0).tolist()
+    if args.speed is not None and args.speed < 0:
+        raise InputError("--speed", f"must be >= 0, got {args.speed}", value=args.speed)
+    return analysis_named(args.analysis, **options)
+
+
+def run_sweep(args) -> int:
+    from flexwing.analysis.sweep import sweep
+
+    case = load_case_arg(args.case)
+    vary = parse_vary(args.vary)
+    analysis = analysis_from_args(args)
+    with ExitStack() as stack:
+        advance = []
+
+        def on_progress(status):
+            if status.record is None:  # the start
+                if not args.json:
+                    earlier = f", {status.reused} done earlier" if status.reused else ""
+                    print(f"sweep: {status.total} points{earlier}, {status.to_compute} to compute {status.where}",
+                          file=sys.stderr)
+                advance.append(stack.enter_context(progress(status.to_compute, f"{analysis.name} sweep",
+                                                            enabled=not args.json)))
+            else:
+                advance[0]()
+
+        result = sweep(case, vary, analysis, zip=args.zip, workers=args.workers, scheduler=args.scheduler,
+                       out=args.out, resume=args.resume, progress=on_progress)
+    if args.json:
+        print_json(result.to_document())
+    else:
+        title = f"{case.title or args.case}: {analysis.name} sweep, {result.size} points"
+        if result.reused.any():
+            title += f" ({int(result.reused.sum())} from the earlier run)"
+        print_table(*table(result), title=title)
+    if args.out and not args.json:
+        print(f"results in {args.out}/sweep.csv and sweep.json", file=sys.stderr)
+    if result.failed.any():
+        bad = np.flatnonzero(result.failed.ravel())
+        first = result.point_values(int(bad[0]))
+        where = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in first.items())
+        raise ConvergenceError(f"{bad.size} of {result.size} points failed (first at {where}: "
+                               f"{result.messages.ravel()[bad[0]]}); the other points were reported")
+    return 0
+
+
+def table(result) -> tuple[list[str], list[list]]:
+    """Headers and rows for the terminal: the varied values, then the outputs (a modes sweep's
+    frequencies with their kinds, "2.302 flap1"), and a note for failed points."""
+    heads = list(result.keys)
+    names = [o.name for o in result.output_specs]
+    modes = {"frequency_hz", "kind", "order"} <= set(names)
+    if modes:
+        n = result.outputs["frequency_hz"].shape[-1]
+        heads += [f"mode {j + 1} (Hz)" for j in range(n)]
+    else:
+        heads += result.columns
+    heads.append("note")
+    rows = []
+    for flat in range(result.size):
+        idx = np.unravel_index(flat, result.shape)
+        row = list(result.point_values(flat).values())
+        if modes:
+            f, k, o = (result.outputs[x][idx] for x in ("frequency_hz", "kind", "order"))
+            row += [f"{fj:.5g} {kj}{oj}" if kj else "-" for fj, kj, oj in zip(f, k, o)]
+        else:
+            for spec in result.output_specs:
+                v = result.outputs[spec.name][idx]
+                row += list(v) if spec.axis else [v]
+        note = f"failed: {result.messages[idx]}" if result.failed[idx] else result.messages[idx]
+        row.append(note if len(note) <= 72 else note[:71] + "…")
+        rows.append(row)
+    return heads, rows
