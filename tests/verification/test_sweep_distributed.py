@@ -1,0 +1,192 @@
+"""Parallel sweeps give the serial loop's numbers exactly, and survive lost workers and Ctrl-C.
+
+- a Dask ``LocalCluster`` of 2 workers started here;
+- ``flexwing sweep --scheduler``: a scheduler and workers started here as separate processes
+  on 127.0.0.1 (``python -m distributed.cli.dask_scheduler`` / ``dask_worker``), free ports;
+- a worker killed mid-sweep: the scheduler runs its tasks again elsewhere and the sweep completes;
+- the process-pool fallback (no Dask), including a pool worker killed mid-sweep;
+- ``flexwing sweep --out`` interrupted with SIGINT, then ``--resume``: only the missing points run.
+
+The wing is the Tang & Dowell wing with its tip store on 6-8 elements: fast, and on such meshes
+the modal solver's rounding does not depend on the process that runs it.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import flexwing.analysis.sweep as sweep_module
+from flexwing.analysis.modal import solve_modes
+from flexwing.analysis.sweep import Modes, sweep
+from flexwing.cli import main
+from flexwing.io.case_file import case_to_toml, load_case, set_case_value
+
+distributed = pytest.importorskip("distributed")
+
+VARY = {"store.0.eta": [0.25, 0.5, 0.625, 0.75, 0.875, 1.0], "store.0.mass": [0.02, 0.0417]}
+
+
+@pytest.fixture(scope="module")
+def case():
+    return set_case_value(load_case("tang_dowell_store"), "wing.elements", 6)
+
+
+@pytest.fixture(scope="module")
+def serial(case):
+    """The plain serial loop over VARY: first 4 frequencies at every point."""
+    f = np.empty((6, 2, 4))
+    for i, eta in enumerate(VARY["store.0.eta"]):
+        for j, m in enumerate(VARY["store.0.mass"]):
+            c = set_case_value(set_case_value(case, "store.0.eta", eta), "store.0.mass", m)
+            f[i, j] = [mode.frequency_hz for mode in solve_modes(c, n=4).modes]
+    return f
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_worker(address: str, name: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--name", name,
+                             "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                             "--death-timeout", "60"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def stop(procs) -> None:
+    for p in procs:
+        if p.poll() is None:
+            p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A Dask scheduler and two workers, each its own process, on 127.0.0.1."""
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        procs += [start_worker(address, f"w{i}") for i in range(2)]
+        with distributed.Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address, procs
+    finally:
+        stop(procs[::-1])
+
+
+def test_local_cluster_of_two_workers_equals_the_serial_loop(case, serial):
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as lc, distributed.Client(lc) as client:
+        res = sweep(case, VARY, Modes(n=4), client=client)
+        ran_on = client.run(os.getpid)
+    assert len(set(ran_on.values())) == 2
+    np.testing.assert_array_equal(res.outputs["frequency_hz"], serial)
+    # the store moving outboard lowers the first (flap) frequency
+    assert np.all(np.diff(res.frequency_of("flap", 1), axis=0) < 0)
+
+
+def test_command_through_a_scheduler_equals_the_serial_loop(case, serial, cluster, tmp_path, capsys):
+    address, _ = cluster
+    path = tmp_path / "wing.toml"
+    path.write_text(case_to_toml(case))
+    args = ["sweep", str(path), "--analysis", "modes", "--n", "4", "--scheduler", address, "--json"]
+    for key, values in VARY.items():
+        args += ["--vary", f"{key}={','.join(map(str, values))}"]
+    assert main(args) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["done"] == 12 and doc["failed"] == 0
+    got = np.array([[p[f"f{k}_hz"] for k in range(1, 5)] for p in doc["points"]]).reshape(6, 2, 4)
+    np.testing.assert_array_equal(got, serial)
+
+
+def test_a_worker_killed_mid_sweep_has_its_tasks_run_again(case, serial, cluster):
+    address, _ = cluster
+    victim = start_worker(address, "victim")
+    try:
+        with distributed.Client(address, timeout="30s") as client:
+            client.wait_for_workers(3, timeout=60)
+            addr = next(a for a, w in client.scheduler_info(n_workers=-1)["workers"].items() if w["name"] == "victim")
+            killed = []
+
+            def kill_victim(status):
+                if status.record is not None and not killed:
+                    while not client.processing(workers=[addr])[addr]:  # it holds a task right now
+                        time.sleep(0.001)
+                    victim.kill()
+                    killed.append(status.done)
+
+            res = sweep(case, VARY, Modes(n=4), client=client, progress=kill_victim)
+            assert killed and killed[0] < res.size  # killed while the sweep was running
+            assert addr not in client.scheduler_info(n_workers=-1)["workers"]
+    finally:
+        stop([victim])
+    assert res.done.all() and not res.failed.any()
+    np.testing.assert_array_equal(res.outputs["frequency_hz"], serial)
+
+
+def test_process_pool_without_dask_equals_the_serial_loop_and_survives_a_killed_worker(case, serial, monkeypatch):
+    monkeypatch.setattr(sweep_module, "has_dask", lambda: False)
+    killed = []
+
+    def kill_a_worker(status):
+        if status.record is not None and not killed:
+            children = multiprocessing.active_children()
+            os.kill(children[0].pid, signal.SIGKILL)
+            killed.append(status.done)
+
+    res = sweep(case, VARY, Modes(n=4), workers=2, progress=kill_a_worker)
+    assert killed and killed[0] < res.size
+    np.testing.assert_array_equal(res.outputs["frequency_hz"], serial)
+
+
+def test_interrupted_sweep_resumes_without_recomputing_finished_points(tmp_path, capsys):
+    case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 8)
+    path = tmp_path / "wing.toml"
+    path.write_text(case_to_toml(case))
+    out = tmp_path / "sweep"
+    args = ["sweep", str(path), "--vary", "store.0.eta=0.2:1:40", "--analysis", "modes", "--n", "3", "--out", str(out)]
+    proc = subprocess.Popen([sys.executable, "-m", "flexwing", *args, "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    points = out / "points"
+    deadline = time.monotonic() + 60
+    while len(list(points.glob("*.json"))) < 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted; finished results were kept" in err
+    kept = {p.name: (p.stat().st_mtime_ns, p.read_text()) for p in points.glob("*.json")}
+    assert 3 <= len(kept) < 40
+    table = (out / "sweep.csv").read_text().splitlines()
+    assert len(table) == 1 + len(kept)  # the table was written on the way out
+
+    assert main([*args, "--resume", "--workers", "1", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["done"] == 40 and doc["reused"] == len(kept)
+    for name, (mtime, text) in kept.items():  # finished points were not computed again
+        p = points / name
+        assert p.stat().st_mtime_ns == mtime and p.read_text() == text
+    f1 = []
+    for eta in np.linspace(0.2, 1.0, 40)[[0, 13, 39]]:
+        f1.append(solve_modes(set_case_value(case, "store.0.eta", float(eta)), n=3).modes[0].frequency_hz)
+    assert [doc["points"][i]["f1_hz"] for i in (0, 13, 39)] == f1
