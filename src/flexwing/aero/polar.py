@@ -41,6 +41,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq
 
 from flexwing.aero.cubic import HermiteCurves, interval_maximum, pchip_slopes
 from flexwing.aero.polar_io import PolarTable, read_polar_table
@@ -199,18 +200,19 @@ class Polar:
         """Root of the lift cubic with rising lift, closest to ``near``."""
         x = master.x
         c0, c1, c2, c3 = master.interval_coefficients(0)
-        y0, y1 = c0, c0 + c1 + c2 + c3
+        y = master.y[:, 0]  # knot values (the cubic's end value can differ by rounding)
+        y0, y1 = y[:-1], y[1:]
         cand = np.nonzero((y0 < 0.0) & (y1 >= 0.0) | (y0 == 0.0) & (y1 > 0.0))[0]
         roots = []
         for i in cand:
+            cubic = lambda t, i=i: c0[i] + t * (c1[i] + t * (c2[i] + t * c3[i]))
             if y0[i] == 0.0:
-                roots.append(x[i])
-                continue
-            t = np.roots([c3[i], c2[i], c1[i], c0[i]])
-            t = t[np.abs(t.imag) < 1e-10].real
-            t = t[(t >= -1e-12) & (t <= 1 + 1e-12)]
-            if t.size:
-                roots.append(x[i] + float(np.min(t)) * (x[i + 1] - x[i]))
+                t = 0.0
+            elif cubic(1.0) <= 0.0:
+                t = 1.0
+            else:
+                t = brentq(cubic, 0.0, 1.0, xtol=1e-15, rtol=1e-15)
+            roots.append(x[i] + t * (x[i + 1] - x[i]))
         if not roots:
             raise InputError("polar", "the lift coefficient never rises through zero",
                              hint="check the sign convention of cl and alpha")
@@ -249,11 +251,30 @@ class Polar:
         # a knot on the line needs neighbours on it too (a straight range, not a single point)
         idx = np.nonzero(on_ray)[0]
         D = D.copy()
+        straight = []
         for i in idx:
             left = i - 1 >= 0 and (on_ray[i - 1] or not ok[i - 1])
             right = i + 1 < len(on_ray) and (on_ray[i + 1] or not ok[i + 1])
             if left or right:
                 D[order[down + i], 0] = cla
+                straight.append(down + i)
+        if not straight:
+            return D
+        # the cubic next to each end of the straight range stays below the line if the slope at
+        # its far knot is >= 3 s - 2 CLa (s: the interval's secant); raise it to that where the
+        # next interval allows it without overshoot (slope <= 3 x its secant)
+        secant = np.diff(ys) / np.diff(xs)
+        for end, far, nxt in ((max(straight), max(straight) + 1, max(straight) + 1),
+                              (min(straight), min(straight) - 1, min(straight) - 2)):
+            if not (0 <= far < len(xs)):
+                continue
+            s = secant[min(end, far)]
+            need = 3.0 * s - 2.0 * cla
+            k = order[far]
+            if D[k, 0] < need:
+                s_next = secant[nxt] if 0 <= nxt < len(secant) else need / 3.0
+                if s_next > 0:
+                    D[k, 0] = min(need, 3.0 * s_next)
         return D
 
     def _tabulate(self, master: HermiteCurves, X):

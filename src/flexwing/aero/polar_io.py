@@ -101,7 +101,7 @@ def read_columns(path) -> ColumnFile:
             comma = "," in line
             tokens = _split(line, comma)
             if all(_is_number(tok) for tok in tokens if tok):
-                raise InputError(f"{where}:{number}", "data row before any header line",
+                raise InputError(f"{where}:{number}", "data row before any header line naming an alpha column",
                                  hint="the first non-comment line must name the columns, "
                                       "e.g. 'alpha_deg,cl,cd,cm'")
             normed = [_norm(tok) for tok in tokens]
