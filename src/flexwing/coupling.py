@@ -150,16 +150,34 @@ class StaticAeroLoads:
     seed's static paths do.
     """
 
-    def __init__(self, case: Case, beam: BeamModel, speed: float, model_name: str = "steady"):
+    def __init__(self, case: Case, beam: BeamModel, speed: float, model_name: str = "steady", *,
+                 linear: bool = False):
         model, self.polar = make_aero_model(case, model_name)
         self.strips = StripTheory(case, beam, model, speed=speed)
+        self.linear = linear
+        if linear:  # spanwise axis at each node of the reference (mean of the adjacent elements)
+            e2 = beam.E[:, :, 1]
+            axis = np.concatenate((e2[:1], 0.5 * (e2[1:] + e2[:-1]), e2[-1:]))
+            self._span_axis = axis / np.linalg.norm(axis, axis=1)[:, None]
+
+    def _aero_state(self, state: BeamState) -> BeamState:
+        """The configuration the air sees.  With the linear structural model (small
+        displacements) the loads act on the undeformed wing, whose sections turn only by the
+        elastic twist (the component of the rotation vector along the span axis)."""
+        if not self.linear:
+            return state
+        from flexwing.structure.rotations import quat_from_rotvec
+
+        tau = dot(state.theta, self._span_axis)
+        p = quat_from_rotvec(tau[..., None] * self._span_axis)
+        return BeamState(np.broadcast_to(self.strips.beam.X0, state.x.shape), p)
 
     def __call__(self, state: BeamState) -> np.ndarray:
-        f, _, _, _ = self.strips.evaluate(state)
+        f, _, _, _ = self.strips.evaluate(self._aero_state(state))
         return f
 
     def strip_quantities(self, state: BeamState) -> dict:
-        f, _, (CL, CD, CM), kin = self.strips.evaluate(state)
+        f, _, (CL, CD, CM), kin = self.strips.evaluate(self._aero_state(state))
         return {
             "eta": 0.5 * (self.strips.beam.eta[1:] + self.strips.beam.eta[:-1]),
             "alpha_deg": np.rad2deg(np.asarray(kin.inp.alpha_34).real),

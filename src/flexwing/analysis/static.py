@@ -25,7 +25,7 @@ def build_static_system(case: Case, *, speed: float | None = None, linear_struct
         from flexwing.structure.mesh import build_beam
 
         beam = beam if beam is not None else build_beam(case)
-        extra = StaticAeroLoads(case, beam, U)
+        extra = StaticAeroLoads(case, beam, U, linear=linear_structure)
     return StructuralSystem(case, beam=beam, extra_loads=extra, linear=linear_structure, gravity=gravity)
 
 
