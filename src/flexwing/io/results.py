@@ -41,8 +41,8 @@ import numpy as np
 
 from flexwing.errors import InputError
 
-__all__ = ["FORMAT_VERSION", "load_dataset", "read_result", "result_to_dataset", "dataset_to_result",
-           "write_result"]
+__all__ = ["FORMAT_VERSION", "beam_from_dataset", "case_from_dataset", "dataset_to_result", "load_dataset", "read_result",
+           "result_file", "result_to_dataset", "write_result"]
 
 FORMAT_VERSION = 1
 ENGINE = "scipy"  # netCDF 3: deterministic bytes, available wherever scipy is
@@ -112,7 +112,7 @@ def write_result(out_dir, name: str, doc=None, *, result=None, case=None) -> dic
 def load_dataset(path):
     """The stored Dataset of a result file (``NAME.nc``, or any of its sibling files), in memory."""
     xr = _xr()
-    p = _nc_path(path)
+    p = result_file(path)
     try:
         ds = xr.load_dataset(p, engine=ENGINE)
     except (OSError, ValueError, TypeError) as exc:
@@ -678,7 +678,8 @@ def _case_text(case) -> tuple[str, str]:
     return (case.source or resolved), resolved
 
 
-def _nc_path(path) -> Path:
+def result_file(path) -> Path:
+    """The NAME.nc of a result given by any of its files (NAME.json, NAME.csv, NAME.case.toml)."""
     p = Path(path)
     if p.suffix == ".nc":
         target = p

@@ -23,7 +23,7 @@ import numpy as np
 from flexwing.errors import InputError
 from flexwing.plot.common import axes, benchmark, finish, mode_label, new_figure
 
-__all__ = ["animate_mode", "animate_states", "animate_history", "plot_flutter_mode", "plot_mode", "plot_modes",
+__all__ = ["animate_flutter_mode", "animate_mode", "animate_states", "animate_history", "plot_flutter_mode", "plot_mode", "plot_modes",
            "plot_wing", "section_lines"]
 
 _DEFORMED = "tab:blue"
@@ -98,7 +98,7 @@ def _draw(ax, beam, state, *, case=None, colour=_DEFORMED, alpha=0.45, label=Non
 def _limits(ax, pts: np.ndarray, *, true_scale: bool = True, span: float | None = None):
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     rng = hi - lo
-    floor = 0.06 * (span if span else max(rng.max(), 1e-9))
+    floor = 0.1 * (span if span else max(rng.max(), 1e-9))
     rng = np.maximum(rng, floor)
     mid = 0.5 * (lo + hi)
     lo, hi = mid - 0.55 * rng, mid + 0.55 * rng
@@ -120,6 +120,15 @@ def _labels(ax):
     for axis, n in ((ax.xaxis, 2), (ax.yaxis, 5), (ax.zaxis, 3)):
         axis.set_major_locator(MaxNLocator(n))
     ax.tick_params(labelsize=7, pad=0)
+
+
+def _legend(ax, **kwargs):
+    """One entry per label, the store last."""
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles))
+    if "store" in uniq:
+        uniq["store"] = uniq.pop("store")
+    ax.legend(uniq.values(), uniq.keys(), loc="upper left", fontsize=kwargs.get("fontsize", 8), frameon=False)
 
 
 def _span(beam) -> float:
@@ -166,9 +175,7 @@ def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: boo
     _limits(ax, np.concatenate(pts), true_scale=true_scale, span=_span(beam))
     _labels(ax)
     ax.view_init(*view)
-    handles, labels = ax.get_legend_handles_labels()
-    uniq = dict(zip(labels, handles))
-    ax.legend(uniq.values(), uniq.keys(), loc="upper left", fontsize=8, frameon=False)
+    _legend(ax)
     if title is None:
         name = (case.title if case is not None and case.title else "wing")
         if len(results) == 1:
@@ -254,7 +261,8 @@ def plot_mode(result, mode=1, *, ax=None, file=None, beam=None, case=None, ampli
     a = mode_amplitude(beam, m.shape) if amplitude is None else float(amplitude)
     created = ax is None
     fig, ax = axes(ax, figsize=figsize, projection="3d")
-    pts = [_draw(ax, beam, state, case=case, colour=_REFERENCE, alpha=0.2, label="equilibrium", store=False, linewidth=1.0)]
+    about = "equilibrium" if getattr(result, "equilibrium", None) is not None else "undeformed"
+    pts = [_draw(ax, beam, state, case=case, colour=_REFERENCE, alpha=0.2, label=about, store=False, linewidth=1.0)]
     pts.append(_draw(ax, beam, _moved(state, m.shape, a), case=case, colour=_DEFORMED, label="+ mode", alpha=0.45))
     if both_sides:
         pts.append(_draw(ax, beam, _moved(state, m.shape, -a), case=case, colour="tab:orange", label="− mode",
@@ -298,12 +306,8 @@ def plot_modes(result, *, modes=None, n: int = 6, file=None, beam=None, case=Non
     return fig
 
 
-def plot_flutter_mode(result, *, ax=None, file=None, beam=None, case=None, phase_deg: float = 0.0,
-                      amplitude: float | None = None, view=(18, -32), svg: bool = False, figsize=(7, 5.5)):
-    """The equilibrium at the flutter speed and the flutter eigenvector on it (seed Fig. 10).
-
-    The shape drawn is ``Re(phi e^{i phase})``.  Returns the 3-D Axes.
-    """
+def _flutter_shape(result, beam=None, case=None):
+    """(beam, equilibrium state at flutter, case, complex nodal shape with max translation 1)."""
     if result.flutter_vector is None:
         raise InputError("result", "no flutter point in this result (no crossing in the speed range)")
     eq = result.flutter_equilibrium
@@ -318,21 +322,31 @@ def plot_flutter_mode(result, *, ax=None, file=None, beam=None, case=None, phase
     state = eq.state if eq is not None else _reference_state(beam)
     phi = np.zeros((beam.n_node, 6), complex)
     phi[1:] = np.asarray(result.flutter_vector).reshape(-1, 6)
-    phi = _normalise_complex(phi)
+    return beam, state, case, _normalise_complex(phi)
+
+
+def plot_flutter_mode(result, *, ax=None, file=None, beam=None, case=None, phase_deg: float = 0.0,
+                      amplitude: float | None = None, view=(18, -32), svg: bool = False, figsize=(7, 5.5)):
+    """The equilibrium at the flutter speed and the flutter eigenvector on it (seed Fig. 10).
+
+    The shape drawn is ``Re(phi e^{i phase})``.  Returns the 3-D Axes.
+    """
+    beam, state, case, phi = _flutter_shape(result, beam, case)
     shape = (phi * np.exp(1j * np.deg2rad(phase_deg))).real
     a = mode_amplitude(beam, shape) if amplitude is None else amplitude
     created = ax is None
     fig, ax = axes(ax, figsize=figsize, projection="3d")
     pts = [_draw(ax, beam, _reference_state(beam), colour=_REFERENCE, alpha=0.15, label="reference (undeformed)",
-                 store=False, linewidth=1.0),
-           _draw(ax, beam, state, case=case, colour="tab:green", alpha=0.3, label=f"equilibrium at {result.flutter_speed:.4g} m/s"),
-           _draw(ax, beam, _moved(state, shape, a), case=case, colour=_DEFORMED, alpha=0.45, label="flutter mode")]
+                 store=False, linewidth=1.0)]
+    if result.flutter_equilibrium is not None:
+        eq = result.flutter_equilibrium
+        pts.append(_draw(ax, beam, state, case=case, colour="tab:green", alpha=0.3, label=f"equilibrium at {eq.speed:.4g} m/s"))
+    pts.append(_draw(ax, beam, _moved(state, shape, a), case=case, colour=_DEFORMED, alpha=0.45,
+                     label=f"flutter mode (phase {phase_deg:g}°)"))
     _limits(ax, np.concatenate(pts), span=_span(beam))
     _labels(ax)
     ax.view_init(*view)
-    handles, labels = ax.get_legend_handles_labels()
-    uniq = dict(zip(labels, handles))
-    ax.legend(uniq.values(), uniq.keys(), loc="upper left", fontsize=8, frameon=False)
+    _legend(ax)
     ax.set_title(f"flutter ({result.approach}): {result.flutter_speed:.4g} m/s, {result.flutter_frequency_hz:.4g} Hz, "
                  f"{result.flutter_mode or ''} branch", fontsize=10)
     finish(fig, file, svg=svg, created=created)
@@ -430,6 +444,18 @@ def animate_mode(result, mode=1, *, file, beam=None, case=None, frames: int = 24
     phases = np.linspace(0.0, 2 * np.pi, frames, endpoint=False)
     states = [_moved(state, m.shape, a * np.sin(ph)) for ph in phases]
     title = options.pop("title", None) or _mode_title(m, benchmark(case)).replace("\n", " ")
+    return animate_states(beam, states, file=file, case=case, fps=fps, title=title, **options)
+
+
+def animate_flutter_mode(result, *, file, beam=None, case=None, frames: int = 24, fps: int = 12,
+                         amplitude: float | None = None, **options) -> Path:
+    """One cycle of the flutter mode, Re(phi e^{i omega t}), about the equilibrium at flutter."""
+    beam, state, case, phi = _flutter_shape(result, beam, case)
+    a = mode_amplitude(beam, phi.real if np.any(phi.real) else phi.imag) if amplitude is None else float(amplitude)
+    phases = np.linspace(0.0, 2 * np.pi, frames, endpoint=False)
+    states = [_moved(state, (phi * np.exp(1j * ph)).real, a) for ph in phases]
+    title = options.pop("title", None) or (f"flutter mode ({result.approach}): {result.flutter_speed:.4g} m/s, "
+                                           f"{result.flutter_frequency_hz:.4g} Hz")
     return animate_states(beam, states, file=file, case=case, fps=fps, title=title, **options)
 
 
