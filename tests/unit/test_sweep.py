@@ -231,10 +231,16 @@ def test_command_exit_codes(capsys):
     assert main(base + ["--analysis", "modes", "--workers", "0"]) == 2
 
 
-def test_simulate_says_whether_it_is_available(capsys):
+def test_simulate_runs_or_says_it_is_not_available(capsys):
     code = main(["sweep", "tang_dowell_store", "--vary", "wing.elements=6", "--analysis", "simulate",
-                 "--speed", "10", "--t-end", "0.01", "--dt", "0.001", "--workers", "1", "--json"])
-    if available("simulate"):
-        assert code in (0, 3)
-    else:
-        assert code == 2 and "simulate is not available" in capsys.readouterr().err
+                 "--speed", "10", "--t-end", "0.02", "--dt", "0.001", "--perturb", "tip-velocity=0.1",
+                 "--workers", "1", "--json"])
+    captured = capsys.readouterr()
+    if not available("simulate"):
+        assert code == 2 and "simulate is not available" in captured.err
+        return
+    assert code == 0, captured.err
+    point = json.loads(captured.out)["points"][0]
+    # a 0.1 m/s tip kick moves the tip by about v / omega_flap1 = 0.1 / (2 pi 2.3) ~ 7 mm
+    assert 1e-4 < point["tip_uz_range_m"] < 0.03
+    assert point["tip_uz_final_m"] < 0  # about the gravity sag

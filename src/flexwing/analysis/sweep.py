@@ -154,20 +154,20 @@ class Flutter:
 
 @dataclass(frozen=True)
 class Simulate:
-    """Time marching at ``speed`` to ``t_end``: the tip's flap and twist range over the last
-    ``window`` fraction of the run (a limit cycle's peak-to-peak amplitude, or ~0 if it decays)."""
+    """Time marching at ``speed`` to ``t_end`` from the equilibrium plus ``perturbation``
+    (``"tip-velocity=0.1"``, ...): the tip's flap and twist range over the last ``window`` fraction
+    of the run (a limit cycle's peak-to-peak amplitude, or ~0 if the motion decays)."""
 
     speed: float
     t_end: float
     dt: float
+    perturbation: tuple[str, ...] = ()
     window: float = 0.25
     name: ClassVar[str] = "simulate"
 
     def __post_init__(self):
-        if not available("simulate"):
-            raise InputError("--analysis", "simulate is not available in this version of flexwing "
-                             "(time marching, flexwing.analysis.transient, is not installed)",
-                             hint="sweep modes, static or flutter instead")
+        object.__setattr__(self, "perturbation", tuple(self.perturbation))
+        _require(self.name)
         if not 0 < self.window <= 1:
             raise InputError("window", f"must be in (0, 1], got {self.window}", value=self.window)
 
@@ -178,9 +178,9 @@ class Simulate:
     def __call__(self, case: Case) -> tuple[dict, str]:
         from flexwing.analysis.transient import simulate
 
-        hist = simulate(case, speed=self.speed, t_end=self.t_end, dt=self.dt)
-        if not getattr(hist, "converged", True):
-            raise ConvergenceError(f"time marching stopped at t = {hist.t[-1]:.4g} s: {getattr(hist, 'message', '')}")
+        hist = simulate(case, speed=self.speed, t_end=self.t_end, dt=self.dt, perturbation=self.perturbation or None)
+        if not hist.converged:
+            raise ConvergenceError(f"time marching stopped at t = {hist.t[-1]:.4g} s: {hist.message}")
         t = np.asarray(hist.t)
         late = t >= t[-1] - self.window * (t[-1] - t[0])
         uz = np.asarray(hist.tip_displacement)[:, 2]
@@ -204,10 +204,18 @@ def available(name: str) -> bool:
         return False
 
 
+def _require(name: str) -> None:
+    if not available(name):
+        raise InputError("--analysis", f"{name} is not available in this version of flexwing "
+                         "(it has no time marching, flexwing.analysis.transient)",
+                         hint="sweep modes, static or flutter instead")
+
+
 def analysis_named(name: str, **options):
     """The analysis for a command-line name (``modes``, ``static``, ``flutter``, ``simulate``)."""
     if name not in ANALYSES:
         raise InputError("--analysis", f"unknown analysis {name!r}", value=name, hint=f"allowed: {', '.join(ANALYSES)}")
+    _require(name)
     cls = ANALYSES[name]
     known = {f.name for f in fields(cls)}
     try:

@@ -37,6 +37,8 @@ def register(sub) -> None:
     a.add_argument("--tolerance", type=float, default=0.01, help="flutter: speed tolerance (m/s, default 0.01)")
     a.add_argument("--t-end", type=float, help="simulate: duration (s)")
     a.add_argument("--dt", type=float, help="simulate: time step (s)")
+    a.add_argument("--perturb", action="append", metavar="KIND=VALUE",
+                   help="simulate: initial perturbation, e.g. tip-velocity=0.1 (repeatable)")
     w = p.add_mutually_exclusive_group()
     w.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1 = no parallelism)")
     w.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://host:8786")
@@ -70,14 +72,12 @@ def parse_vary(items: list[str]) -> dict[str, list]:
 
 
 def analysis_from_args(args):
-    from flexwing.analysis.sweep import analysis_named, available
+    from flexwing.analysis.sweep import analysis_named
 
-    if args.analysis == "simulate" and not available("simulate"):
-        raise InputError("--analysis", "simulate is not available yet: this version of flexwing has no time "
-                         "marching (flexwing.analysis.transient)", hint="sweep modes, static or flutter")
     options = {"n": args.n, "undeformed": args.undeformed, "speed": args.speed,
                "linear_structure": args.linear_structure, "approach": args.approach, "u0": args.u0,
-               "n_modes": args.modes, "tolerance": args.tolerance, "t_end": args.t_end, "dt": args.dt}
+               "n_modes": args.modes, "tolerance": args.tolerance, "t_end": args.t_end, "dt": args.dt,
+               "perturbation": args.perturb}
     if args.analysis == "flutter":
         if not args.speeds:
             raise InputError("--speeds", "a flutter sweep needs the speeds", hint="e.g. --speeds 5:45:41")
