@@ -1,0 +1,143 @@
+"""Plots of polars and section runs: functions(result, ax=None) -> Axes.
+
+matplotlib is imported inside the functions, so importing flexwing stays light.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+_LABEL = {"cl": "$C_L$", "cd": "$C_D$", "cm": "$C_M$"}
+
+
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots()
+    return ax
+
+
+def plot_polar(polar, ax=None, *, quantity: str = "separation", alpha_range_deg=(-30.0, 30.0), n: int = 1201):
+    """The static polar.  ``quantity``: ``"cl"``, ``"cd"``, ``"cm"``, or ``"separation"`` (seed
+    Fig. 3: CL_st, the attached line CLa (alpha - alpha0), CL_fs and f_st)."""
+    ax = _axes(ax)
+    a_deg = np.linspace(alpha_range_deg[0], alpha_range_deg[1], n)
+    a = np.radians(a_deg)
+    if quantity == "separation":
+        lin = polar.CLa * (a - polar.alpha0)
+        ax.plot(a_deg, polar.cl(a), "k-", label="$C_L^{st}$")
+        ax.plot(a_deg, np.clip(lin, -2.0, 2.0), "k:", label=r"$C_{L\alpha}(\alpha-\alpha_0)$")
+        ax.plot(a_deg, polar.cl_fs(a), "b--", label="$C_L^{fs}$")
+        ax.plot(a_deg, polar.f_st(a), "r-.", label="$f^{st}$")
+        ax.set_ylabel("$C_L$, $f^{st}$")
+    elif quantity in _LABEL:
+        ax.plot(a_deg, getattr(polar, quantity)(a), "k-", label=polar.name)
+        ax.set_ylabel(_LABEL[quantity])
+    else:
+        raise ValueError(f"quantity must be 'separation', 'cl', 'cd' or 'cm', not {quantity!r}")
+    lo, hi = (math.degrees(v) for v in polar.data_range)
+    if not polar.analytic and (lo > alpha_range_deg[0] or hi < alpha_range_deg[1]):
+        ax.axvspan(max(lo, alpha_range_deg[0]), min(hi, alpha_range_deg[1]), color="0.93", zorder=0,
+                   label="table range")
+    ax.set_xlabel(r"$\alpha$ [deg]")
+    ax.set_title(f"{polar.name}: $\\alpha_0$ = {math.degrees(polar.alpha0):.2f} deg, "
+                 f"$C_{{L\\alpha}}$ = {polar.CLa:.3f}/rad", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_section_loops(result, ax=None, *, coefficient: str = "cl", static: bool = True, polar=None,
+                       label: str | None = None):
+    """Dynamic loop C(alpha) of the last cycle over the static curve (seed Fig. 4 style)."""
+    ax = _axes(ax)
+    r = result.last_cycle()
+    if static:
+        from flexwing.aero.polar import load_polar
+
+        polar = polar or load_polar(result.airfoil)
+        lo, hi = float(np.min(result.alpha_deg)), float(np.max(result.alpha_deg))
+        pad = 0.15 * (hi - lo) + 0.5
+        a_deg = np.linspace(lo - pad, hi + pad, 200)
+        ax.plot(a_deg, getattr(polar, coefficient)(np.radians(a_deg)), "k--", lw=0.8)
+    mean = 0.5 * (np.max(r.alpha_deg) + np.min(r.alpha_deg))
+    line, = ax.plot(r.alpha_deg, getattr(r, coefficient), "-",
+                    label=label or rf"$\alpha_m$ = {mean:.0f} deg")
+    # direction arrow at the mean angle on the upstroke
+    i = int(np.argmin(np.abs(r.alpha_deg - mean) + 1e3 * (np.gradient(r.alpha_deg) < 0)))
+    j = min(i + max(1, len(r.t) // 60), len(r.t) - 1)
+    ax.annotate("", xy=(r.alpha_deg[j], getattr(r, coefficient)[j]),
+                xytext=(r.alpha_deg[i], getattr(r, coefficient)[i]),
+                arrowprops=dict(arrowstyle="->", color=line.get_color()))
+    ax.set_xlabel(r"$\alpha$ [deg]")
+    ax.set_ylabel(_LABEL.get(coefficient, coefficient))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_section_history(result, ax=None, *, coefficient: str = "cl", normalize: bool = False,
+                         label: str | None = None):
+    """C(t) (seed Fig. 5 style); ``normalize`` divides by the value at t = 0."""
+    ax = _axes(ax)
+    y = np.asarray(getattr(result, coefficient))
+    if normalize:
+        y = y / y[0]
+    mean = float(result.alpha_deg[0])
+    ax.plot(result.t, y, label=label or rf"$\alpha_m$ = {mean:.0f} deg")
+    ax.set_xlabel("t [s]")
+    ylab = _LABEL.get(coefficient, coefficient)
+    ax.set_ylabel(ylab + ("(t) / " + ylab + "(0)" if normalize else ""))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_section_input(result, ax=None, *, normalize: bool = False, label: str | None = None):
+    """The pitch input alpha(t) [deg] (or alpha(t)/alpha(0))."""
+    ax = _axes(ax)
+    y = result.alpha_deg / result.alpha_deg[0] if normalize else result.alpha_deg
+    ax.plot(result.t, y, label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$\alpha(t)/\alpha(0)$" if normalize else r"$\alpha$ [deg]")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def save_section_figure(results, path, *, kind: str = "auto"):
+    """Three panels (CL, CD, CM) for one or several runs: loops for periodic runs
+    (``kind="loops"``), time histories otherwise (``kind="history"``).  Returns the path."""
+    from matplotlib.figure import Figure
+
+    results = list(results) if isinstance(results, (list, tuple)) else [results]
+    if kind == "auto":
+        kind = "loops" if all(r.periodic for r in results) else "history"
+    fig = Figure(figsize=(13, 4), layout="constrained")
+    axes = fig.subplots(1, 3)
+    for ax, coef in zip(axes, ("cl", "cd", "cm")):
+        for r in results:
+            if kind == "loops":
+                plot_section_loops(r, ax, coefficient=coef)
+            else:
+                plot_section_history(r, ax, coefficient=coef, normalize=True)
+    r0 = results[0]
+    fig.suptitle(f"{r0.airfoil}, model {r0.model}" +
+                 (f", k = {r0.reduced_frequency:g}" if r0.reduced_frequency else ""), fontsize=10)
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def save_polar_figure(polar, path):
+    """Four panels: the separation quantities (seed Fig. 3) and CL, CD, CM over +-180 deg."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 8), layout="constrained")
+    axes = fig.subplots(2, 2)
+    plot_polar(polar, axes[0, 0], quantity="separation")
+    for ax, q in zip((axes[0, 1], axes[1, 0], axes[1, 1]), ("cl", "cd", "cm")):
+        plot_polar(polar, ax, quantity=q, alpha_range_deg=(-180.0, 180.0))
+    fig.savefig(path, dpi=110)
+    return path
