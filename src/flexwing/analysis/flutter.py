@@ -97,6 +97,7 @@ class _Evaluator:
         self._frozen = None
         self._last_eq = None
         self._damping_cache = {}
+        self._basis = None
 
     def equilibrium(self, U: float):
         case = self.case
@@ -125,7 +126,12 @@ class _Evaluator:
         return eq
 
     def structure_about(self, eq):
-        """(K, M, modal basis, omega^2, damping) of the structure about an equilibrium (cached)."""
+        """(state, K, M, basis, omega^2, C) of the structure about an equilibrium (cached).
+
+        With a modal basis (``n_basis``), the basis is the set of in vacuo modes about the
+        first equilibrium met and is kept for the whole sweep (a Galerkin basis: K and M are
+        the current ones, projected); the damping comes from the modes of the projected
+        (K, M).  Without one, everything is nodal."""
         key = id(eq)
         if key not in self._damping_cache:
             from flexwing.analysis.modal import mass_matrix
@@ -134,15 +140,27 @@ class _Evaluator:
             state = BeamState.reference(self.beam) if eq is None else eq.state
             K = StructuralSystem(self.case, beam=self.beam, gravity=self.gravity).jacobian(state).toarray()
             M = mass_matrix(self.beam, state)
-            w2, Phi = modal_basis(K, M, self.n_basis or K.shape[0])
-            self._damping_cache = {key: (state, K, M, Phi, w2, structural_damping(self.case, K, M), eq)}
+            if not self.n_basis:
+                w2, Phi = modal_basis(K, M, K.shape[0])
+                entry = (state, K, M, None, w2, structural_damping(self.case, K, M, (w2, Phi)), Phi)
+            else:
+                if self._basis is None:
+                    self._basis = modal_basis(K, M, self.n_basis)[1]
+                P = self._basis
+                Kr, Mr = P.T @ K @ P, P.T @ M @ P
+                w2, Psi = modal_basis(Kr, Mr, Kr.shape[0])
+                entry = (state, K, M, P, w2, structural_damping(self.case, Kr, Mr, (w2, Psi)), P @ Psi)
+            self._damping_cache = {key: entry}
         return self._damping_cache[key]
 
     def at(self, U: float) -> SpeedPoint:
         eq = self.equilibrium(U)
-        state, K, M, Phi, w2, C, _ = self.structure_about(eq)
+        state, K, M, P, w2, C, _ = self.structure_about(eq)
         op = AeroelasticOperator(self.case, self.beam, self.model, speed=U, gravity=self.gravity)
-        lin = op.linearise(state, damping=C, basis=Phi if self.n_basis else None, M=M)
+        if P is None:
+            lin = op.linearise(state, damping=C, M=M)
+        else:
+            lin = op.linearise(state, basis=P, M=M, damping_reduced=C)
         return SpeedPoint(U, eigen(lin, U), eq)
 
 
@@ -315,7 +333,7 @@ def flutter_sweep(
 def _branch_labels(ev: "_Evaluator", point: SpeedPoint, vecs_first: np.ndarray):
     """Kind and order of each branch: those of the in vacuo mode (about the same equilibrium)
     its eigenvector correlates with best at the first speed."""
-    state, K, M, Phi, w2, _, _ = ev.structure_about(point.equilibrium)
+    state, K, M, _, w2, _, Phi = ev.structure_about(point.equilibrium)
     n = min(Phi.shape[1], max(3 * vecs_first.shape[1], 12))
     shapes = []
     for j in range(n):

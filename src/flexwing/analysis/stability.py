@@ -19,6 +19,7 @@ s = sigma + i omega give frequencies |omega|/2 pi and damping ratios -sigma/|s|.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.linalg as sla
@@ -43,9 +44,17 @@ class LinearSystem:
     basis: np.ndarray | None = None  # (n_dof, n_free) modal basis, None for nodal coordinates
 
 
-def _pattern(beam, n_s: int) -> sp.csr_matrix:
-    """Sparsity of [r_s; Xdot] with respect to [dq, dv, dX]."""
-    n_node, n_e = beam.n_node, beam.n_elem
+@lru_cache(maxsize=32)
+def coloured_pattern(n_node: int, n_s: int) -> ColouredPattern:
+    return ColouredPattern.from_pattern(_pattern(n_node, n_s))
+
+
+def _pattern(n_node, n_s: int) -> sp.csr_matrix:
+    """Sparsity of [r_s; Xdot] with respect to [dq, dv, dX] (elements form a chain).
+
+    ``n_node`` may also be the BeamModel itself."""
+    n_node = getattr(n_node, "n_node", n_node)
+    n_e = n_node - 1
     nf = n_node - 1
     node_node = sp.diags([np.ones(nf - abs(k)) for k in (-1, 0, 1)], [-1, 0, 1], shape=(nf, nf))
     # element e touches free nodes e-1 and e (node index minus one), when they exist
@@ -79,7 +88,7 @@ class AeroelasticOperator:
         self.structure = StructuralSystem(case, beam=beam, gravity=gravity)
         self.strips = StripTheory(case, beam, model, speed=speed) if speed > 0 else None
         self.n_s = model.n_states if self.strips is not None else 0
-        self.pattern = ColouredPattern.from_pattern(_pattern(beam, self.n_s))
+        self.pattern = coloured_pattern(beam.n_node, self.n_s)
 
     def steady_states(self, state):
         if self.n_s == 0:
@@ -88,28 +97,32 @@ class AeroelasticOperator:
         return np.asarray(self.model.steady_state(kin.inp)).real
 
     def residual(self, state, X_eq, z):
+        """[r_s; X'] at the perturbation z (..., 2 n_free + n_aero); leading axes batch."""
         st = self.structure
         nf = st.n_free
-        s = state.perturbed(st.expand(z[:nf]))
-        vv = st.expand(z[nf:2 * nf])
+        batch = z.shape[:-1]
+        s = state.perturbed(st.expand(z[..., :nf]))
+        vv = st.expand(z[..., nf:2 * nf])
         r = st.internal(s) - st.external(s)
         out_X = None
         if self.strips is not None:
-            X = X_eq + z[2 * nf:].reshape(X_eq.shape) if self.n_s else None
-            f, dX, _, _ = self.strips.evaluate(s, vv[:, :3], vv[:, 3:], X)
+            X = X_eq + z[..., 2 * nf:].reshape(batch + X_eq.shape) if self.n_s else None
+            f, dX, _, _ = self.strips.evaluate(s, vv[..., :3], vv[..., 3:], X)
             r = r - f
             if self.n_s:
-                out_X = dX.reshape(-1)
-        r = r[1:].reshape(-1)
-        return r if out_X is None else np.concatenate((r, out_X))
+                out_X = dX.reshape(batch + (-1,))
+        r = r[..., 1:, :].reshape(batch + (-1,))
+        return r if out_X is None else np.concatenate((r, out_X), axis=-1)
 
     def linearise(self, state, *, damping: np.ndarray | None = None, basis: np.ndarray | None = None,
-                  M: np.ndarray | None = None) -> LinearSystem:
+                  M: np.ndarray | None = None, damping_reduced: np.ndarray | None = None) -> LinearSystem:
         """The first-order system about ``state``; with ``basis`` (n_dof, k) the structure is
-        projected on those modes (Galerkin), the aerodynamic states are kept in full."""
+        projected on those modes (Galerkin), the aerodynamic states are kept in full.
+        ``damping`` is the structural damping matrix on the nodal DOFs, ``damping_reduced``
+        the same already projected on ``basis``."""
         X_eq = self.steady_states(state)
         nq = self.structure.n_free
-        J = cs_jacobian(lambda z: self.residual(state, X_eq, z), self.pattern).toarray()
+        J = cs_jacobian(lambda z: self.residual(state, X_eq, z), self.pattern, batched=True).toarray()
         na = X_eq.size
         K = J[:nq, :nq]
         Ca = J[:nq, nq:2 * nq]
@@ -121,6 +134,8 @@ class AeroelasticOperator:
         if basis is not None:
             P = basis
             K, C, M, KX = P.T @ K @ P, P.T @ C @ P, P.T @ M @ P, P.T @ KX
+            if damping_reduced is not None:
+                C = C + damping_reduced
             if na:
                 G = np.concatenate((G[:, :nq] @ P, G[:, nq:2 * nq] @ P, G[:, 2 * nq:]), axis=1)
             nf = P.shape[1]
@@ -144,13 +159,18 @@ def modal_basis(K_struct: np.ndarray, M: np.ndarray, n: int):
     return w2, Phi
 
 
-def structural_damping(case, K_struct: np.ndarray, M: np.ndarray) -> np.ndarray | None:
-    """Damping matrix from the case: modal ratios about (K, M) and/or Rayleigh."""
+def structural_damping(case, K_struct: np.ndarray, M: np.ndarray, modes=None) -> np.ndarray | None:
+    """Damping matrix from the case: modal ratios about (K, M) and/or Rayleigh.
+
+    ``modes`` = (omega^2, Phi), mass-normalised, if already computed (enough of them)."""
     d = case.damping
     C = None
     if d.ratios:
         n = min(len(d.ratios), K_struct.shape[0])
-        w2, Phi = sla.eigh(0.5 * (K_struct + K_struct.T), M, subset_by_index=[0, n - 1])
+        if modes is not None and modes[1].shape[1] >= n:
+            w2, Phi = modes[0][:n], modes[1][:, :n]
+        else:
+            w2, Phi = sla.eigh(0.5 * (K_struct + K_struct.T), M, subset_by_index=[0, n - 1])
         w = np.sqrt(np.maximum(w2, 0.0))
         MPhi = M @ Phi
         C = MPhi @ np.diag(2.0 * np.asarray(d.ratios[:n]) * w) @ MPhi.T

@@ -12,6 +12,7 @@ with the internal forces linearised about the reference.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable, Optional
 
 import numpy as np
@@ -43,12 +44,24 @@ class LinearBeamState(BeamState):
         return self.perturbed(delta)
 
 
+@lru_cache(maxsize=32)
+def structural_pattern(n_node: int) -> ColouredPattern:
+    """Coloured pattern of the structural tangent on the free DOFs (cached per mesh size)."""
+    return ColouredPattern.from_pattern(node_pattern(n_node))
+
+
 def node_pattern(n_node: int, bandwidth: int = 1) -> sp.csr_matrix:
     """Block pattern (6x6 blocks) of node-to-node coupling within ``bandwidth``, free nodes only."""
     n_free = n_node - 1
     blocks = sp.diags([np.ones(n_free - abs(k)) for k in range(-bandwidth, bandwidth + 1)],
                       list(range(-bandwidth, bandwidth + 1)), shape=(n_free, n_free))
     return sp.kron(blocks, np.ones((6, 6)), format="csr")
+
+
+@lru_cache(maxsize=32)
+def _full_pattern(n: int) -> ColouredPattern:
+    blocks = sp.diags([np.ones(n - abs(k)) for k in (-1, 0, 1)], [-1, 0, 1], shape=(n, n))
+    return ColouredPattern.from_pattern(sp.kron(blocks, np.ones((6, 6)), format="csr"))
 
 
 class StructuralSystem:
@@ -72,7 +85,7 @@ class StructuralSystem:
         self.load_scale = 1.0 if point_loads else 0.0
         n = self.beam.n_node
         self.n_free = 6 * (n - 1)
-        self.pattern = ColouredPattern.from_pattern(node_pattern(n))
+        self.pattern = structural_pattern(n)
         self._K0 = None
         if linear:
             ref = BeamState.reference(self.beam)
@@ -129,9 +142,7 @@ class StructuralSystem:
         return cs_jacobian(fun, self.pattern, batched=True)
 
     def _full_jacobian(self, forces, state, full=False):
-        n = self.beam.n_node
-        blocks = sp.diags([np.ones(n - abs(k)) for k in (-1, 0, 1)], [-1, 0, 1], shape=(n, n))
-        pat = ColouredPattern.from_pattern(sp.kron(blocks, np.ones((6, 6)), format="csr"))
+        pat = _full_pattern(self.beam.n_node)
 
         def fun(D):
             f = forces(state.perturbed(D.reshape(D.shape[:-1] + (-1, 6))))
