@@ -81,3 +81,17 @@ def test_wrong_kind_or_file_exits_2(saved, tmp_path, capsys):
     assert main(["plot", str(saved["modes"]), "--kind", "mode", "--mode", "99"]) == 2
     assert "not among the 6" in capsys.readouterr().err
     assert main(["plot", str(saved["modes"]), "--out", str(tmp_path / "m.jpg")]) == 2
+
+
+def test_animation_of_a_saved_time_history(tmp_path):
+    from PIL import Image
+
+    from flexwing.analysis.transient import simulate
+    from flexwing.io.results import write_result
+
+    case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 10)
+    h = simulate(case, t_end=0.02, speed=20.0, dt=2e-3, perturbation="tip-displacement=0.01")
+    nc = write_result(tmp_path, "history", None, result=h, case=case)["netcdf"]
+    assert main(["plot", str(nc), "--every", "5"]) == 0
+    with Image.open(tmp_path / "history_animation.gif") as im:
+        assert im.n_frames == 3  # steps 0, 5, 10 of the 11 recorded

@@ -213,3 +213,21 @@ def test_unreadable_files_are_reported(tmp_path, static):
     (tmp_path / "junk.nc").write_text("not netcdf")
     with pytest.raises(InputError, match="not a flexwing result"):
         read_result(tmp_path / "junk.nc")
+
+
+def test_time_history_round_trip(tmp_path, case):
+    from flexwing.analysis.transient import simulate
+
+    h = simulate(case, t_end=0.02, speed=20.0, dt=2e-3, perturbation="tip-displacement=0.01")
+    assert h.converged and len(h.t) == 11
+    files = write_result(tmp_path, "history", None, result=h, case=case)
+    back = read_result(files["netcdf"])
+    assert type(back).__name__ == "TimeHistory"
+    for name in ("t", "positions", "rotations", "velocities", "aero_states", "cl", "cd", "cm", "alpha", "root_loads",
+                 "iterations", "reference_positions", "frames"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(h, name), err_msg=name)
+    assert (back.speed, back.model, back.converged, back.statistics) == (h.speed, h.model, h.converged, h.statistics)
+    np.testing.assert_array_equal(back.beam.X0, h.beam.X0)
+    table = pd.read_csv(files["csv"])
+    np.testing.assert_array_equal(table["tip_uz_m"].to_numpy(), h.tip_displacement[:, 2])
+    assert table["time_s"].iloc[-1] == pytest.approx(0.02)

@@ -8,6 +8,7 @@ can be drawn as depend on what it holds; the first listed is the default:
 - modes:                modes, mode, animation
 - flutter / modes vs U: vg, root-locus, flutter-mode, animation
 - store sweep:          store-sweep
+- time history:         animation (``--every N`` keeps one recorded step in N)
 
 Without ``--out`` the figure goes beside the result as ``NAME_KIND.png`` (``.gif`` for an
 animation).  The path written is printed.
@@ -25,6 +26,7 @@ KINDS = {
     "modes": ("modes", "mode", "animation"),
     "flutter": ("vg", "root-locus", "flutter-mode", "animation"),
     "store_sweep": ("store-sweep",),
+    "time_history": ("animation",),
 }
 ALL_KINDS = tuple(dict.fromkeys(k for ks in KINDS.values() for k in ks))
 
@@ -45,6 +47,7 @@ def register(sub) -> None:
     p.add_argument("--branches", help="vg / root-locus: comma list of branch labels ('flap 1,twist 1')")
     p.add_argument("--frames", type=int, default=24, help="animation: frames per cycle (default 24)")
     p.add_argument("--fps", type=int, default=12, help="animation: frames per second (default 12)")
+    p.add_argument("--every", type=int, default=1, help="time-history animation: one frame per N recorded steps")
     p.set_defaults(func=run_plot)
 
 
@@ -74,8 +77,8 @@ def run_plot(args) -> int:
     if kind not in KINDS[rkind]:
         raise InputError("--kind", f"a {rkind.replace('_', ' ')} result cannot be drawn as {kind!r}",
                          value=kind, hint="allowed: " + ", ".join(KINDS[rkind]))
-    if args.frames < 2 or args.fps < 1:
-        raise InputError("--frames", "need at least 2 frames and 1 frame per second")
+    if args.frames < 2 or args.fps < 1 or args.every < 1:
+        raise InputError("--frames", "need at least 2 frames, 1 frame per second and --every >= 1")
     result = dataset_to_result(ds)
     case = case_from_dataset(ds)
     beam = beam_from_dataset(ds, case) if "reference_position" in ds else None
@@ -115,6 +118,8 @@ def _draw(kind, rkind, result, out, args, *, case, beam) -> None:
         w3.plot_mode(result, _mode_arg(args.mode), file=out, beam=beam, case=case, svg=svg)
     elif kind == "animation" and rkind == "modes":
         w3.animate_mode(result, _mode_arg(args.mode), file=out, beam=beam, case=case, frames=args.frames, fps=args.fps)
+    elif kind == "animation" and rkind == "time_history":
+        w3.animate_history(result, file=out, beam=beam, case=case, every=args.every, fps=args.fps, scale=args.scale)
     elif kind == "animation":
         w3.animate_flutter_mode(result, file=out, beam=beam, case=case, frames=args.frames, fps=args.fps)
     elif kind == "vg":

@@ -379,7 +379,7 @@ def _writer(path: Path, fps: int):
 
 def animate_states(beam, states, *, file, times=None, case=None, fps: int = 15, scale: float = 1.0,
                    reference: bool = True, title: str | None = None, view=(18, -32), true_scale: bool = True,
-                   dpi: int = 90, figsize=(6.4, 5.0)) -> Path:
+                   dpi: int = 90, figsize=(8.0, 4.4)) -> Path:
     """An animation of a sequence of configurations (a time history or a mode cycle).
 
     ``states`` is a sequence of beam states, or a pair of arrays ``(positions (n_t, n_node, 3),
