@@ -1,0 +1,105 @@
+"""Command-line JSON of the aeroelastic commands: keys, exit codes and consistency with the API."""
+
+import json
+
+import numpy as np
+import pytest
+
+from flexwing.cli import main
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_static_path_json(capsys):
+    code, out, _ = run(capsys, "static", "tang_dowell_naca0012", "--speeds", "0:20:3", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    assert [p["speed"] for p in doc["path"]] == [0.0, 10.0, 20.0]
+    for p in doc["path"]:
+        assert set(p) >= {"speed", "converged", "tip_displacement", "tip_twist_deg"}
+        assert p["converged"] and len(p["tip_displacement"]) == 3
+
+
+def test_static_with_aerodynamics_json(capsys):
+    code, out, _ = run(capsys, "static", "tang_dowell_naca0012", "--speed", "20", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    assert doc["speed"] == 20.0 and doc["converged"]
+    assert set(doc["tip"]) == {"position", "displacement", "twist_deg"}
+    assert len(doc["strips"]["cl"]) == 20
+
+
+def test_modes_versus_speed_json(capsys):
+    code, out, _ = run(capsys, "modes", "patil", "--speeds", "5:25:3", "--n", "4", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    assert len(doc["sweep"]) == 3
+    m = doc["sweep"][0]["modes"][0]
+    assert set(m) >= {"frequency_hz", "damping_ratio", "kind", "order"}
+
+
+def test_modes_versus_store_position_json(capsys):
+    code, out, _ = run(capsys, "modes", "tang_dowell_store", "--store-eta", "0.5:1:2", "--n", "3", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    f_mid, f_tip = (r["modes"][0]["frequency_hz"] for r in doc["store_sweep"])
+    assert f_mid > f_tip  # the store further out lowers the first flap frequency
+
+
+def test_flutter_json_matches_api(capsys):
+    from flexwing.analysis.flutter import flutter_sweep
+    from flexwing.io.case_file import load_case, shipped_cases
+
+    code, out, _ = run(capsys, "flutter", "patil", "--approach", "linear", "--speeds", "20:45:11", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    assert set(doc) >= {"approach", "flutter_speed", "flutter_frequency_hz", "flutter_mode", "divergence_speed", "sweep"}
+    res = flutter_sweep(load_case(shipped_cases()["patil"]), np.linspace(20, 45, 11), approach="linear")
+    assert doc["flutter_speed"] == res.flutter_speed
+    assert doc["sweep"][0]["eigenvalues"][0] == [res.branches[0, 0].real, res.branches[0, 0].imag]
+
+
+@pytest.mark.parametrize("args,key", [
+    (["flutter", "patil", "--approach", "incremental"], "--u0"),
+    (["flutter", "patil", "--speeds", "10:5"], "--speeds"),
+    (["static", "patil", "--speeds", "a:b:c"], "--speeds"),
+    (["static", "patil", "--speed", "-3"], "--speed"),
+    (["modes", "patil", "--store-eta", "0:1:3"], "--store-eta"),
+    (["modes", "patil", "--n", "0"], "--n"),
+])
+def test_bad_command_line_values(capsys, args, key):
+    code, out, err = run(capsys, *args)
+    assert code == 2
+    assert key in err and "Traceback" not in err
+
+
+def test_non_convergence_exit_code_3(capsys, tmp_path):
+    # a tip load far past the elastica range in one step, with load stepping disabled
+    case = tmp_path / "big.toml"
+    case.write_text("""
+[wing]
+span = 1.0
+elements = 10
+[section]
+chord = 0.1
+GJ = 1.0
+EI_flap = 1.0
+EI_lag = 10.0
+mass = 1.0
+inertia_twist = 0.001
+[[load]]
+eta = 1.0
+force = [0.0, 0.0, -1.0e4]
+[flight]
+gravity = 0.0
+[solver]
+adaptive = false
+max_iterations = 5
+""")
+    code, out, err = run(capsys, "static", str(case))
+    assert code == 3
+    assert "load level" in err and "residual" in err and "Traceback" not in err
