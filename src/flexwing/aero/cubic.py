@@ -53,12 +53,17 @@ class HermiteCurves:
         hh = h[:, None]
         coef = np.stack([y0, hh * d0, 3.0 * (y1 - y0) - hh * (2.0 * d0 + d1),
                          2.0 * (y0 - y1) + hh * (d0 + d1)], axis=1)  # (n-1, 4, k)
-        self.coef = np.ascontiguousarray(coef.reshape(len(h), 4 * self.k))
+        self.coef = np.ascontiguousarray(coef.transpose(1, 2, 0))  # (4, k, n-1): gathers stay contiguous
         # uniform bins no wider than the narrowest interval: each bin meets at most two intervals
         span = x[-1] - x[0]
         width = h.min()
+        self._x_next = np.append(x[1:-1], np.inf)  # right end of each interval, open at the last
+        self._uniform = bool(np.all(np.abs(h - h.mean()) <= 1e-12 * span))
         n_bins = int(np.ceil(span / width)) + 1
-        if n_bins > _MAX_BINS:
+        if self._uniform:
+            self._lut = None
+            self._bin_scale = 1.0 / h.mean()
+        elif n_bins > _MAX_BINS:
             self._lut = None
         else:
             self._bin_scale = 1.0 / width
@@ -75,14 +80,15 @@ class HermiteCurves:
 
     def _locate(self, zr):
         n_int = len(self.inv_h)
+        if self._uniform:
+            b = ((zr - self.x[0]) * self._bin_scale).astype(np.intp)
+            return np.clip(b, 0, n_int - 1, out=b)
         if self._lut is None:
             return np.clip(np.searchsorted(self.x, zr, side="right") - 1, 0, n_int - 1)
         b = ((zr - self.x[0]) * self._bin_scale).astype(np.intp)
         np.clip(b, 0, self._n_bins - 1, out=b)
         idx = self._lut[b]
-        step = zr >= self.x[np.minimum(idx + 1, n_int)]
-        step &= idx < n_int - 1
-        return idx + step
+        return idx + (zr >= self._x_next[idx])
 
     # -- evaluation ----------------------------------------------------------------------
     def __call__(self, z, *, derivative: bool = False):
@@ -95,22 +101,17 @@ class HermiteCurves:
         zr = z.real
         idx = self._locate(zr)
         t = (z - self.x[idx]) * self.inv_h[idx]
-        c = np.take(self.coef, idx, axis=0)
-        k = self.k
-        t2 = t[:, None]
+        c = np.take(self.coef, idx, axis=2)  # (4, k, N)
         if derivative:
-            out = (c[:, k:2 * k] + t2 * (2.0 * c[:, 2 * k:3 * k] + t2 * 3.0 * c[:, 3 * k:]))
-            out = out * self.inv_h[idx][:, None]
+            out = (c[1] + t * (2.0 * c[2] + t * 3.0 * c[3])) * self.inv_h[idx]
         else:
-            out = c[:, :k] + t2 * (c[:, k:2 * k] + t2 * (c[:, 2 * k:3 * k] + t2 * c[:, 3 * k:]))
-        if self.period is None:
-            lo = zr < self.x[0]
-            hi = zr > self.x[-1]
-            if lo.any() or hi.any():
-                out = self._extrapolate(out, z, lo, hi, derivative)
+            out = c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+        out = out.T  # (N, k) view
+        if self.period is None and zr.size and (zr.min() < self.x[0] or zr.max() > self.x[-1]):
+            out = self._extrapolate(out, z, zr < self.x[0], zr > self.x[-1], derivative)
         if self.scalar:
             return out[:, 0].reshape(shape)
-        return out.reshape(shape + (k,))
+        return out.reshape(shape + (self.k,))
 
     def _extrapolate(self, out, z, lo, hi, derivative):
         out = out.copy()
@@ -127,15 +128,13 @@ class HermiteCurves:
         z = self._wrap(np.asarray(z, dtype=float).ravel())
         idx = self._locate(z)
         t = (z - self.x[idx]) * self.inv_h[idx]
-        c = np.take(self.coef, idx, axis=0)
-        k = self.k
-        out = (2.0 * c[:, 2 * k:3 * k] + 6.0 * t[:, None] * c[:, 3 * k:]) * (self.inv_h[idx] ** 2)[:, None]
+        c = np.take(self.coef, idx, axis=2)
+        out = ((2.0 * c[2] + 6.0 * t * c[3]) * self.inv_h[idx] ** 2).T
         return out[:, 0] if self.scalar else out
 
     def interval_coefficients(self, j: int = 0):
         """(c0, c1, c2, c3) arrays of shape (n-1,) of curve ``j`` (in the local variable t)."""
-        k = self.k
-        return tuple(self.coef[:, m * k + j] for m in range(4))
+        return tuple(self.coef[m, j] for m in range(4))
 
 
 def pchip_slopes(x, y, *, period: float | None = None):

@@ -25,9 +25,10 @@ Coefficients (seed Eq. 9), CM about the quarter chord, nose-up positive::
 
 Reductions: ``wagner`` is the attached-flow limit (x4 = f = 1, no x3/x4 states, CL linear);
 ``quasi-steady`` sets alpha_E = alpha_34 (no lag); ``steady`` uses the static polar at alpha_34.
-The square root in the drag term is continued below x = 1e-6 by the C1 quadratic
-sqrt(e) (1.5 x/e - 0.5 (x/e)^2), so its derivative stays finite at full separation (x4 = 0) and
-for a slight undershoot; it differs from sqrt(x) by less than 2e-4 there.
+In the drag term sqrt(f_st(alpha_E)) = 2 sqrt(r) - 1 is taken from the polar's separation map
+(exact and analytic even where f_st -> 0); sqrt(x4) is continued below x4 = 1e-6 by the C1
+quadratic sqrt(e) (1.5 x/e - 0.5 (x/e)^2), so its derivative stays finite at full separation
+(x4 = 0) and for a slight undershoot; it differs from sqrt(x4) by less than 2e-4 there.
 
 Every method is analytic in all its inputs (complex-step differentiable): branches depend on
 real parts only.
@@ -245,11 +246,11 @@ class RisoDynamicStall(_LagStates):
     def coefficients(self, x, inp):
         p, c = self.polar, self.constants
         aE = self._alpha_E(x, inp)
-        f_E, CL_fs, CD_st, CM_st = p.static_terms(aE)
+        f_E, CL_fs, CD_st, CM_st, sE = p.static_terms(aE)  # sE = sqrt(f_st(alpha_E)), analytic
         x4 = x[:, 3]
         q = inp.T_u * inp.theta_dot
         CL = p.CLa * (aE - p.alpha0) * x4 + CL_fs * (1.0 - x4) + math.pi * q
-        s4, sE = sqrt_reg(x4), sqrt_reg(f_E)
+        s4 = sqrt_reg(x4)
         CD = (CD_st + (inp.theta_geo - aE) * CL
               + (CD_st - p.CD0) * (0.25 * (1.0 - s4) ** 2 - 0.25 * (1.0 - sE) ** 2))
         n = x4.shape[0]

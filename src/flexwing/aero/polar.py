@@ -62,14 +62,16 @@ N_XST = 101
 # ---------------------------------------------------------------------------------------------
 # analytic maps of r (complex-safe, branch on the real part)
 # ---------------------------------------------------------------------------------------------
-def separation_from_r(r):
-    """(f_st, G) with f_st = F(r) and CL_fs = CLa (alpha - alpha0) G(r)."""
+def separation_from_r(r, *, with_sqrt: bool = False):
+    """(f_st, G) with f_st = F(r) and CL_fs = CLa (alpha - alpha0) G(r); with ``with_sqrt`` also
+    sqrt(f_st) = 2 sqrt(r) - 1 (clipped like f_st), which stays analytic where f_st -> 0."""
     rr = r.real
     mid = (rr > 0.25) & (rr < 1.0)
     sq = np.sqrt(np.where(mid, r, np.clip(rr, 0.25, 1.0)))
-    f = (2.0 * sq - 1.0) ** 2
+    root_f = 2.0 * sq - 1.0
+    f = root_f * root_f
     g = np.where(rr <= 0.25, r, (3.0 * sq - 1.0) / (4.0 * sq))
-    return f, g
+    return (f, g, root_f) if with_sqrt else (f, g)
 
 
 def _smoothstep_c(u):
@@ -398,12 +400,12 @@ class Polar:
         return self._xst(f)
 
     def static_terms(self, alpha):
-        """(f_st, CL_fs, CD_st, CM_st) at ``alpha`` with one table look-up (model kernels)."""
+        """(f_st, CL_fs, CD_st, CM_st, sqrt(f_st)) at ``alpha`` with one table look-up (model kernels)."""
         alpha = np.asarray(alpha)
         v = self._static(alpha)
         aw = self._wrap(alpha)
-        f, g = separation_from_r(v[..., 0] / self.CLa)
-        return f, self.CLa * (aw - self.alpha0) * g, v[..., 1], v[..., 2]
+        f, g, root_f = separation_from_r(v[..., 0] * (1.0 / self.CLa), with_sqrt=True)
+        return f, self.CLa * (aw - self.alpha0) * g, v[..., 1], v[..., 2], root_f
 
     # -- checks used by the models ------------------------------------------------------------
     @property
@@ -475,7 +477,7 @@ class FlatPlatePolar(Polar):
     def static_terms(self, alpha):
         alpha = np.asarray(alpha)
         zero = np.zeros_like(alpha, dtype=np.result_type(alpha, float))
-        return zero + 1.0, math.pi * alpha, zero, zero
+        return zero + 1.0, math.pi * alpha, zero, zero, zero + 1.0
 
     def _wrap(self, alpha):
         return np.asarray(alpha)
