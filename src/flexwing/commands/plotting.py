@@ -1,6 +1,6 @@
 """``flexwing plot RESULT [--kind KIND] [--out FILE]``: draw a saved result again.
 
-RESULT is a ``NAME.nc`` written by ``--out`` (or any of its sibling files).  The kinds a result
+RESULT is a NAME.nc written by --out (or any of its sibling files).  The kinds a result
 can be drawn as depend on what it holds; the first listed is the default:
 
 - static equilibrium:   deformed, spanwise
@@ -8,10 +8,10 @@ can be drawn as depend on what it holds; the first listed is the default:
 - modes:                modes, mode, animation
 - flutter / modes vs U: vg, root-locus, flutter-mode, animation
 - store sweep:          store-sweep
-- time history:         animation (``--every N`` keeps one recorded step in N)
+- time history:         animation (--every N keeps one recorded step in N)
 
-Without ``--out`` the figure goes beside the result as ``NAME_KIND.png`` (``.gif`` for an
-animation).  The path written is printed.
+Without --out the figure goes beside the result as NAME_KIND.png (.gif for an animation).
+The path written is printed.
 """
 
 from __future__ import annotations
