@@ -67,11 +67,13 @@ def plot_section_loops(result, ax=None, *, coefficient: str = "cl", static: bool
     line, = ax.plot(r.alpha_deg, getattr(r, coefficient), "-",
                     label=label or rf"$\alpha_m$ = {mean:.0f} deg")
     # direction arrow at the mean angle on the upstroke
-    i = int(np.argmin(np.abs(r.alpha_deg - mean) + 1e3 * (np.gradient(r.alpha_deg) < 0)))
-    j = min(i + max(1, len(r.t) // 60), len(r.t) - 1)
+    step = max(1, len(r.t) // 40)
+    cost = np.abs(r.alpha_deg - mean) + 1e3 * (np.gradient(r.alpha_deg) < 0)
+    i = int(np.argmin(cost[:-step]))
+    j = i + step
     ax.annotate("", xy=(r.alpha_deg[j], getattr(r, coefficient)[j]),
                 xytext=(r.alpha_deg[i], getattr(r, coefficient)[i]),
-                arrowprops=dict(arrowstyle="->", color=line.get_color()))
+                arrowprops=dict(arrowstyle="-|>", color=line.get_color(), lw=1.5, mutation_scale=16))
     ax.set_xlabel(r"$\alpha$ [deg]")
     ax.set_ylabel(_LABEL.get(coefficient, coefficient))
     ax.grid(True, alpha=0.3)
@@ -81,9 +83,11 @@ def plot_section_loops(result, ax=None, *, coefficient: str = "cl", static: bool
 
 def plot_section_history(result, ax=None, *, coefficient: str = "cl", normalize: bool = False,
                          label: str | None = None):
-    """C(t) (seed Fig. 5 style); ``normalize`` divides by the value at t = 0."""
+    """C(t) (seed Fig. 5 style); ``normalize`` divides by the value at t = 0 (unless that value
+    is too close to zero for the ratio to mean anything)."""
     ax = _axes(ax)
     y = np.asarray(getattr(result, coefficient))
+    normalize = normalize and abs(y[0]) > 0.1 * np.max(np.abs(y))
     if normalize:
         y = y / y[0]
     mean = float(result.alpha_deg[0])
