@@ -101,6 +101,18 @@ def test_sections_turn_with_the_nodal_rotations(static):
     assert rise_deg == pytest.approx(static.tip_twist_deg, rel=1e-2)  # to the small tilt of the bent span
 
 
+def test_a_bare_state_is_drawn_with_its_mesh(tmp_path, static, case):
+    from flexwing.structure.beam import BeamState
+
+    state = BeamState(static.positions, np.asarray(static.state.p))
+    ax = w3.plot_wing(state, beam=static.beam, case=case, file=tmp_path / "state.png")
+    _png(tmp_path / "state.png")
+    line = next(ln for ln in ax.get_lines() if ln.get_label() == "deformed")
+    assert line.get_data_3d()[2][-1] == static.tip_position[2]
+    with pytest.raises(InputError, match="beam="):
+        w3.plot_wing(state)
+
+
 def test_overlay_of_a_path(tmp_path, path):
     ax = w3.plot_wing(path, file=tmp_path / "path3d.png")
     _png(tmp_path / "path3d.png")

@@ -146,8 +146,9 @@ def _reference_state(beam):
 
 def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: bool = True, chords: bool = True,
               scale: float = 1.0, view=(18, -32), true_scale: bool = True, title: str | None = None,
-              colours=None, svg: bool = False, figsize=(8.0, 4.8)):
-    """The deformed wing of a static result (or of each result of a list: seed Fig. 8).
+              colours=None, beam=None, case=None, svg: bool = False, figsize=(8.0, 4.8)):
+    """The deformed wing of a static result (or of each result of a list: seed Fig. 8), or of
+    any beam state (``BeamState``, with ``beam=``; e.g. a step of a time history).
 
     ``reference`` draws the undeformed wing in grey; ``scale`` magnifies displacements and
     rotations (noted in the title when not 1).  Returns the 3-D Axes.
@@ -155,6 +156,7 @@ def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: boo
     results = list(result) if isinstance(result, (list, tuple)) else [result]
     if not results:
         raise InputError("result", "nothing to draw")
+    results = [_as_result(r, beam, case) for r in results]
     created = ax is None
     fig, ax = axes(ax, figsize=figsize, projection="3d")
     beam = results[0].beam
@@ -169,7 +171,7 @@ def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: boo
         cmap = matplotlib.colormaps["viridis"]
         colours = [_DEFORMED] if len(results) == 1 else [cmap(0.1 + 0.8 * k / (len(results) - 1)) for k in range(len(results))]
     for k, (r, col) in enumerate(zip(results, colours)):
-        lab = f"U = {r.speed:g} m/s" + ("" if r.converged else " (not converged)")
+        lab = ("deformed" if np.isnan(r.speed) else f"U = {r.speed:g} m/s") + ("" if r.converged else " (not converged)")
         pts.append(_draw(ax, r.beam, r.state, case=case, colour=col, label=lab, ribbon=ribbon, chords=chords,
                          store=True, scale=scale, alpha=0.45 if len(results) == 1 else 0.3))
     _limits(ax, np.concatenate(pts), true_scale=true_scale, span=_span(beam))
@@ -181,8 +183,8 @@ def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: boo
         if len(results) == 1:
             r = results[0]
             ux, uy, uz = r.tip_displacement
-            title = (f"{name}: U = {r.speed:g} m/s\ntip displacement uz = {1e3 * uz:.4g} mm, "
-                     f"tip twist = {r.tip_twist_deg:.3g}°")
+            at = "" if np.isnan(r.speed) else f": U = {r.speed:g} m/s"
+            title = f"{name}{at}\ntip displacement uz = {1e3 * uz:.4g} mm, tip twist = {r.tip_twist_deg:.3g}°"
         else:
             title = f"{name}: static equilibria"
         if scale != 1.0:
@@ -190,6 +192,20 @@ def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: boo
     ax.set_title(title, fontsize=10)
     finish(fig, file, svg=svg, created=created)
     return ax
+
+
+def _as_result(r, beam, case):
+    """A static result for a bare beam state (speed unknown: NaN)."""
+    if hasattr(r, "beam") and hasattr(r, "state"):
+        return r
+    if not (hasattr(r, "x") and hasattr(r, "p")):
+        raise InputError("result", f"cannot draw a {type(r).__name__}: give a static result or a beam state")
+    if beam is None:
+        raise InputError("beam", "a bare beam state needs its mesh: pass beam=")
+    from flexwing.results import StaticResult
+
+    return StaticResult(case=case, beam=beam, state=r, speed=float("nan"), converged=True, iterations=0,
+                        residual_norm=float("nan"), load_level=1.0)
 
 
 # ---- modes -------------------------------------------------------------------------------------
