@@ -199,7 +199,11 @@ class Eigen:
 
 def eigen(lin: LinearSystem, speed: float, *, keep_real: bool = True) -> Eigen:
     """Eigenvalues of B y' = A y with Im >= 0 (one of each conjugate pair) and finite."""
-    w, V = sla.eig(lin.A, lin.B)
+    # B = diag(I, M, I): solve with M once and take the standard eigenproblem (faster than QZ)
+    nf = lin.n_free
+    A = lin.A.copy()
+    A[nf:2 * nf] = sla.solve(lin.M, A[nf:2 * nf], assume_a="pos")
+    w, V = sla.eig(A, overwrite_a=True, check_finite=False)
     ok = np.isfinite(w) & (w.imag >= -1e-9 * np.maximum(np.abs(w), 1.0))
     w, V = w[ok], V[:, ok]
     q = V[: lin.n_free]
