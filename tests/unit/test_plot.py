@@ -244,3 +244,10 @@ def test_importing_flexwing_and_its_plot_modules_does_not_load_matplotlib():
             "flexwing.io.results, flexwing.commands.plotting; print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_same_figure_gives_the_same_bytes(tmp_path, flutter, case):
+    for k in range(2):
+        fl.plot_vg(flutter, case=case, file=tmp_path / f"vg{k}.png", svg=True)
+    assert (tmp_path / "vg0.png").read_bytes() == (tmp_path / "vg1.png").read_bytes()
+    assert (tmp_path / "vg0.svg").read_bytes() == (tmp_path / "vg1.svg").read_bytes()

@@ -110,9 +110,12 @@ def axes(ax=None, *, figsize=(6.4, 4.8), projection=None):
 
 def save(fig, file, *, svg: bool = False, dpi: int = 150) -> list[Path]:
     """Save ``fig`` to ``file`` (PNG, or SVG by its suffix; ``svg=True`` also writes an SVG
-    beside the PNG), each through a temporary file renamed into place.  Returns the paths."""
+    beside the PNG), each through a temporary file renamed into place, without dates: the same
+    figure gives the same bytes.  Returns the paths."""
     if file is None:
         return []
+    import matplotlib
+
     path = Path(file)
     targets = [path]
     if svg and path.suffix.lower() != ".svg":
@@ -126,7 +129,8 @@ def save(fig, file, *, svg: bool = False, dpi: int = 150) -> list[Path]:
         os.close(fd)
         try:
             metadata = {"Software": None} if fmt == "png" else ({"Date": None} if fmt == "svg" else None)
-            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
+            with matplotlib.rc_context({"svg.hashsalt": "flexwing"}):  # fixed SVG ids: same figure, same bytes
+                fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
             os.chmod(tmp, 0o644)
             os.replace(tmp, p)
         except BaseException:
