@@ -78,10 +78,10 @@ def plot_path(path, *, ax=None, file=None, quantities=("tip_uz", "tip_twist_deg"
     return fig
 
 
-def plot_spanwise(result, *, file=None, svg: bool = False, title: str | None = None, figsize=None):
+def plot_spanwise(result, *, ax=None, file=None, svg: bool = False, title: str | None = None, figsize=None):
     """Spanwise distributions of one equilibrium or of each along a path: vertical and
     chordwise displacement, elastic twist and, when the wing flies, the strips' angle of
-    attack and lift coefficient.  Returns the Figure."""
+    attack and lift coefficient.  ``ax``: a sequence of Axes, one per panel.  Returns the Figure."""
     results = list(result) if isinstance(result, (list, tuple)) else [result]
     if not results:
         raise InputError("result", "nothing to draw")
@@ -89,10 +89,17 @@ def plot_spanwise(result, *, file=None, svg: bool = False, title: str | None = N
     panels = [("uz", "displacement $u_z$ (m)"), ("ux", "displacement $u_x$, aft (m)"), ("twist", "elastic twist (deg)")]
     if with_strips:
         panels += [("alpha", "strip angle of attack (deg)"), ("cl", "strip lift coefficient $C_L$")]
-    ncols = 3 if len(panels) > 3 else len(panels)
-    nrows = -(-len(panels) // ncols)
-    fig = new_figure(figsize=figsize or (4.3 * ncols, 3.3 * nrows + 0.3), layout="constrained")
-    axs = [fig.add_subplot(nrows, ncols, k + 1) for k in range(len(panels))]
+    created = ax is None
+    if ax is None:
+        ncols = 3 if len(panels) > 3 else len(panels)
+        nrows = -(-len(panels) // ncols)
+        fig = new_figure(figsize=figsize or (4.3 * ncols, 3.3 * nrows + 0.3), layout="constrained")
+        axs = [fig.add_subplot(nrows, ncols, k + 1) for k in range(len(panels))]
+    else:
+        axs = list(np.atleast_1d(ax))
+        if len(axs) < len(panels):
+            raise InputError("ax", f"need {len(panels)} Axes, one per panel, got {len(axs)}")
+        fig = axs[0].figure
     import matplotlib
 
     cmap = matplotlib.colormaps["viridis"]
@@ -126,5 +133,5 @@ def plot_spanwise(result, *, file=None, svg: bool = False, title: str | None = N
     if title is None:
         title = (case.title if case is not None and case.title else "wing") + ": spanwise distributions"
     fig.suptitle(title, fontsize=10)
-    finish(fig, file, svg=svg)
+    finish(fig, file, svg=svg, created=created)
     return fig
