@@ -1,0 +1,462 @@
+"""Generalised-α time integration on the rotation group, monolithic with first-order lag states.
+
+The wing is a second-order system on G = (R^3 x SO(3))^n (nodal positions and rotations) and the
+aerodynamic lag states X are first order.  One step from t_n to t_{n+1} = t_n + h follows the
+Lie-group generalised-α scheme of Arnold & Brüls (2007) and Brüls & Cardona (2010), written with
+spatial (right-trivialised) velocities, the convention of :meth:`BeamState.updated`:
+
+    Lambda_{n+1} = exp(hat(h Dq)) Lambda_n,   x_{n+1} = x_n + h Dq        (per node)
+    Dq      = v_n + (1/2 - beta) h a_n + beta h a_{n+1}
+    v_{n+1} = v_n + (1 - gamma) h a_n + gamma h a_{n+1}
+    (1 - alpha_m) a_{n+1} + alpha_m a_n = (1 - alpha_f) vdot_{n+1} + alpha_f vdot_n
+
+with ``v = [velocity, spatial angular velocity]``, ``vdot`` its true time derivative and ``a`` the
+pseudo-acceleration of the α-method.  The equations of motion hold exactly at t_{n+1} (not at
+α-averaged points).  The lag states use the same recurrence as the velocities, which is the
+α-method for first-order systems:
+
+    X_{n+1} = X_n + h [(1 - gamma) b_n + gamma b_{n+1}]
+    (1 - alpha_m) b_{n+1} + alpha_m b_n = (1 - alpha_f) Xdot_{n+1} + alpha_f Xdot_n
+
+Parameters from the spectral radius at infinity rho_inf (Chung & Hulbert 1993):
+alpha_m = (2 rho - 1)/(rho + 1), alpha_f = rho/(rho + 1), gamma = 1/2 + alpha_f - alpha_m,
+beta = (gamma + 1/2)^2 / 4.  Second order for any rho_inf in [0, 1]; rho_inf = 1 has no numerical
+dissipation, smaller values damp the high frequencies (the lag states: spectral radius
+(1 - alpha_m... ) -> 1/3 at rho_inf = 0, see docs/time-marching.md).
+
+The unknowns of a step are z = [h Dq (free nodes), X_{n+1}].  The residual is an analytic
+function of z (the exponential map included), so its Jacobian — the iteration matrix with the
+tangent operator of the exponential map — is taken exactly by complex step with column
+colouring.  Newton reuses the factorised iteration matrix across steps (modified Newton) and
+refreshes it when convergence slows; a step that fails is split in two halves, recursively
+(``max_cutbacks`` levels), so results stay on the fixed grid.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+from typing import Any, Protocol
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from flexwing.numerics import H, ColouredPattern, cs_jacobian
+from flexwing.structure.beam import BeamState
+from flexwing.structure.rotations import quat_from_rotvec, quat_mul
+
+#: above this many unknowns the iteration matrix is factorised sparse (splu), below dense (LAPACK)
+DENSE_LIMIT = 1200
+
+_BLAS_PREFIXES = ("scipy_openblas", "openblas")
+_BLAS_SUFFIXES = ("64_", "_64_", "", "_")
+
+
+def _openblas_controls():
+    """(get, set) function pairs of every OpenBLAS loaded in this process (Linux; else none)."""
+    out = []
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = sorted({ln.split()[-1] for ln in fh if "openblas" in ln.lower() and ".so" in ln})
+    except OSError:
+        return out
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for pre in _BLAS_PREFIXES:
+            pair = None
+            for suf in _BLAS_SUFFIXES:
+                get = getattr(lib, f"{pre}_get_num_threads{suf}", None)
+                put = getattr(lib, f"{pre}_set_num_threads{suf}", None)
+                if get is not None and put is not None:
+                    get.restype = ctypes.c_int
+                    put.argtypes = [ctypes.c_int]
+                    pair = (get, put)
+                    break
+            if pair is not None:
+                out.append(pair)
+                break
+    return out
+
+
+@contextmanager
+def blas_threads(n: int = 1):
+    """Run the block with ``n`` BLAS threads (OpenBLAS only; a no-op elsewhere).
+
+    Time marching does many tiny dense operations (factorisations of a few hundred unknowns,
+    small products): threads only add synchronisation, and on a loaded machine they make a
+    200 x 200 LU a hundred times slower.  ``FLEXWING_BLAS_THREADS`` overrides ``n``.
+    """
+    n = int(os.environ.get("FLEXWING_BLAS_THREADS", n))
+    controls = _openblas_controls()
+    old = [get() for get, _ in controls]
+    for _, put in controls:
+        put(n)
+    try:
+        yield
+    finally:
+        for (_, put), k in zip(controls, old):
+            put(k)
+
+
+@dataclass(frozen=True)
+class IntegratorOptions:
+    """Time integration and Newton options.
+
+    ``rho_inf``: spectral radius at infinite step (1 = no numerical dissipation).
+    ``tolerance``: Newton stops when the weighted correction (translations over the span,
+    rotations in rad, lag states as they are) is below it.  ``refresh_after``: iterations
+    with a reused (stale) tangent before it is recomputed; ``reuse_tangent=False`` recomputes
+    it at every iteration (full Newton).  ``max_cutbacks``: halvings of a failing step.
+    """
+
+    rho_inf: float = 0.9
+    tolerance: float = 1e-9
+    max_iterations: int = 12
+    refresh_after: int = 4
+    max_cutbacks: int = 6
+    reuse_tangent: bool = True
+
+    def __post_init__(self):
+        from flexwing.errors import InputError
+
+        if not 0.0 <= self.rho_inf <= 1.0:
+            raise InputError("rho_inf", f"must be in [0, 1], got {self.rho_inf}", value=self.rho_inf)
+        if not self.tolerance > 0:
+            raise InputError("tolerance", f"must be > 0, got {self.tolerance}", value=self.tolerance)
+        if self.max_iterations < 1 or self.refresh_after < 1 or self.max_cutbacks < 0:
+            raise InputError("max_iterations", "iteration limits must be positive")
+
+    @property
+    def alpha_m(self) -> float:
+        r = self.rho_inf
+        return (2 * r - 1) / (r + 1)
+
+    @property
+    def alpha_f(self) -> float:
+        r = self.rho_inf
+        return r / (r + 1)
+
+    @property
+    def gamma(self) -> float:
+        return 0.5 + self.alpha_f - self.alpha_m
+
+    @property
+    def beta(self) -> float:
+        return 0.25 * (self.gamma + 0.5) ** 2
+
+
+@dataclass(frozen=True, eq=False)
+class StepState:
+    """Everything the scheme carries from one step to the next (root node row included)."""
+
+    t: float
+    x: np.ndarray  # (n_node, 3) positions
+    p: np.ndarray  # (n_node, 4) rotation quaternions relative to the reference
+    v: np.ndarray  # (n_node, 6) [velocity, spatial angular velocity]
+    vdot: np.ndarray  # (n_node, 6) true accelerations
+    a: np.ndarray  # (n_node, 6) pseudo-accelerations of the α-method
+    X: np.ndarray  # (n_elem, n_s) lag states
+    Xdot: np.ndarray  # (n_elem, n_s)
+    b: np.ndarray  # (n_elem, n_s) pseudo-derivatives of the lag states
+
+    FIELDS = ("x", "p", "v", "vdot", "a", "X", "Xdot", "b")
+
+    @property
+    def beam_state(self) -> BeamState:
+        return BeamState(self.x, self.p)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {k: getattr(self, k) for k in self.FIELDS}
+        out["t"] = np.array(self.t)
+        return out
+
+    @staticmethod
+    def from_arrays(d) -> "StepState":
+        return StepState(t=float(d["t"]), **{k: np.array(d[k]) for k in StepState.FIELDS})
+
+
+class DynamicSystem(Protocol):
+    """What the integrator needs of a model (see :class:`flexwing.analysis.transient.AeroelasticDynamics`)."""
+
+    n_node: int
+    n_free: int  # 6 * (n_node - 1)
+    X_shape: tuple[int, int]
+    pattern: ColouredPattern  # sparsity of [r_s; r_X] w.r.t. [h Dq, X]
+    damping: np.ndarray | None  # (n_free, n_free) linear viscous damping on the free velocities
+    weights: np.ndarray  # (n_free + n_X,) scale of each unknown for the convergence test
+
+    def root_motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(x_root (3,), p_root (4,), v_root (6,), vdot_root (6,)) prescribed at time t."""
+
+    def evaluate(self, t, state: BeamState, v, vdot, X, Xdot, diagnostics: bool = False):
+        """(r_s (n_free,), r_X (n_X,), diagnostics or None), without the linear damping."""
+
+
+class StepFailure(Exception):
+    """A step did not converge even after all cut-backs."""
+
+    def __init__(self, t: float, h: float, residual: float, reason: str):
+        self.t, self.h, self.residual, self.reason = t, h, residual, reason
+        super().__init__(f"t = {t:.6g} s, step {h:.3g} s: {reason} (residual {residual:.3e})")
+
+
+@dataclass
+class Statistics:
+    steps: int = 0
+    substeps: int = 0
+    iterations: int = 0
+    tangents: int = 0
+    cutbacks: int = 0
+
+    def arrays(self) -> dict:
+        return {k: np.array(getattr(self, k)) for k in ("steps", "substeps", "iterations", "tangents", "cutbacks")}
+
+
+class _Tangent:
+    """A factorised iteration matrix, the step size it belongs to and the chart's Jacobian T."""
+
+    def __init__(self, J, h: float, T: np.ndarray | None = None):
+        self.J = J
+        self.h = h
+        self.T = T
+        if isinstance(J, np.ndarray):
+            self._lu = sla.lu_factor(J, check_finite=False)
+            self.solve = lambda r: sla.lu_solve(self._lu, r, check_finite=False)
+        else:
+            self._lu = spla.splu(J.tocsc())
+            self.solve = self._lu.solve
+
+
+class GeneralisedAlpha:
+    """The step, Newton and cut-back logic over a :class:`DynamicSystem`.
+
+    Newton's unknowns are z = [y, X_{n+1}].  Without a chart on the system, y = h Dq (the nodal
+    increments).  With one (``system.chart``), y are other coordinates of the configuration at
+    t_{n+1} — for the beam, the rotation increments and the element strains — chosen so that the
+    stiff directions of the problem do not turn with the configuration; a reused iteration
+    matrix then stays good over many steps.  The iteration matrix is J_node T with J_node the
+    (coloured, complex-step) Jacobian in nodal increments and T = d(h Dq)/dy.
+    """
+
+    def __init__(self, system: DynamicSystem, options: IntegratorOptions | None = None):
+        self.sys = system
+        self.opt = options or IntegratorOptions()
+        self.nf = system.n_free
+        self.nX = int(np.prod(system.X_shape))
+        self.n = self.nf + self.nX
+        self.chart = getattr(system, "chart", None)
+        self.tangent: _Tangent | None = None
+        self.stale = False  # the tangent was computed at another step
+        self.stats = Statistics()
+
+    # ---- kinematic relations of the scheme (complex-safe; z may carry leading batch axes) -------
+    def _configuration(self, s: StepState, y: np.ndarray, t1: float, node: bool = False):
+        """(x, p, h Dq) at t_{n+1} from the unknowns y (chart or, with ``node``, nodal increments)."""
+        batch = y.shape[:-1]
+        xr, pr, _, _ = self.sys.root_motion(t1)
+        if self.chart is not None and not node:
+            x, p = self.chart(s.x, s.p, y, xr, pr)
+            dq = np.concatenate((x[..., 1:, :] - s.x[1:], y.reshape(batch + (-1, 6))[..., 3:]), axis=-1)
+            return x, p, dq
+        dq = y.reshape(batch + (-1, 6))
+        nn = s.x.shape[0]
+        x = np.empty(batch + (nn, 3), y.dtype)
+        p = np.empty(batch + (nn, 4), y.dtype)
+        x[..., 0, :], p[..., 0, :] = xr, pr
+        x[..., 1:, :] = s.x[1:] + dq[..., :3]
+        p[..., 1:, :] = quat_mul(quat_from_rotvec(dq[..., 3:]), s.p[1:])
+        return x, p, dq
+
+    def _unpack(self, s: StepState, z: np.ndarray, h: float, t1: float, node: bool = False):
+        o = self.opt
+        be, ga, am, af = o.beta, o.gamma, o.alpha_m, o.alpha_f
+        batch = z.shape[:-1]
+        x, p, dq = self._configuration(s, z[..., : self.nf], t1, node)
+        _, _, vr, vdr = self.sys.root_motion(t1)
+        a1 = np.empty(batch + s.a.shape, z.dtype)
+        a1[..., 0, :] = s.a[0]
+        a1[..., 1:, :] = (dq / h - s.v[1:] - (0.5 - be) * h * s.a[1:]) / (be * h)
+        v1 = s.v + h * ((1.0 - ga) * s.a + ga * a1)
+        vd1 = ((1.0 - am) * a1 + am * s.a - af * s.vdot) / (1.0 - af)
+        v1[..., 0, :], vd1[..., 0, :] = vr, vdr
+        X1 = z[..., self.nf:].reshape(batch + s.X.shape)
+        b1 = ((X1 - s.X) / h - (1.0 - ga) * s.b) / ga
+        Xd1 = ((1.0 - am) * b1 + am * s.b - af * s.Xdot) / (1.0 - af)
+        return x, p, v1, vd1, a1, X1, Xd1, b1
+
+    def residual(self, s: StepState, z: np.ndarray, h: float, diagnostics: bool = False, node: bool = False):
+        t1 = s.t + h
+        x, p, v1, vd1, _, X1, Xd1, _ = self._unpack(s, z, h, t1, node)
+        r_s, r_X, diag = self.sys.evaluate(t1, BeamState(x, p), v1, vd1, X1, Xd1, diagnostics)
+        C = self.sys.damping
+        if C is not None:
+            batch = z.shape[:-1]
+            r_s = r_s + np.einsum("ij,...j->...i", C, v1[..., 1:, :].reshape(batch + (-1,)))
+        return np.concatenate((r_s, r_X), axis=-1), diag
+
+    def _jacobian(self, s: StepState, z: np.ndarray, h: float) -> _Tangent:
+        t1 = s.t + h
+        T = None
+        if self.chart is not None:  # J = J_node T
+            y = z[: self.nf]
+            _, _, dq = self._configuration(s, y, t1)
+            D = (1j * H) * np.eye(self.nf)
+            T = (self._configuration(s, y + D, t1)[2].reshape(self.nf, -1).imag / H).T
+            zq = np.concatenate((dq.reshape(-1).real, z[self.nf:]))
+        else:
+            zq = z
+        J = cs_jacobian(lambda D: self.residual(s, zq + D, h, node=True)[0], self.sys.pattern, batched=True)
+        dense = self.n <= DENSE_LIMIT or T is not None
+        if dense:
+            J = J.toarray()
+        C = self.sys.damping
+        if C is not None:
+            o = self.opt
+            Cs = C * (o.gamma / (o.beta * h))  # d v_{n+1} / d(h Dq) = gamma / (beta h)
+            if dense:
+                J[:, : self.nf][: self.nf] += Cs
+            else:
+                J = (J + sp.block_diag((sp.csc_matrix(Cs), sp.csc_matrix((self.nX, self.nX))))).tocsc()
+        if T is not None:
+            J[:, : self.nf] = J[:, : self.nf] @ T
+        self.stats.tangents += 1
+        return _Tangent(J, h, T)
+
+    def predictor(self, s: StepState, h: float) -> np.ndarray:
+        """z with a_{n+1} = a_n and b_{n+1} = b_n (with a chart: its coordinates of that motion,
+        for the beam the predicted rotations with the element strains of t_n)."""
+        dq = h * s.v[1:] + 0.5 * h * h * s.a[1:]
+        y = dq.reshape(-1)
+        if self.chart is not None:
+            y = self.sys.chart_coordinates(s.x, s.p, dq)
+        X1 = s.X + h * s.b
+        return np.concatenate((y, X1.reshape(-1)))
+
+    def _norm(self, dz: np.ndarray) -> float:
+        """Size of a correction in nodal increments (translations over the span, rotations, states)."""
+        if self.tangent is not None and self.tangent.T is not None:
+            dz = np.concatenate((self.tangent.T @ dz[: self.nf], dz[self.nf:]))
+        return float(np.max(np.abs(dz) * self.sys.weights, initial=0.0))
+
+    # ---- one step --------------------------------------------------------------------------
+    def try_step(self, s: StepState, h: float):
+        """Newton on one step. Returns (StepState, diagnostics, iterations) or raises StepFailure."""
+        o = self.opt
+        z = self.predictor(s, h)
+        if self.tangent is None or self.tangent.h != h or not o.reuse_tangent:
+            self.tangent = self._jacobian(s, z, h)
+            self.stale = False
+        fresh = not self.stale
+        e_prev = None
+        norm_r = np.inf
+        tries = 0
+        for it in range(1, o.max_iterations + 1):
+            r, diag = self.residual(s, z, h, diagnostics=True)
+            norm_r = float(np.linalg.norm(r))
+            if not np.isfinite(norm_r):
+                raise StepFailure(s.t, h, norm_r, "NaN or Inf in the residual")
+            dz = -self.tangent.solve(r)
+            e = self._norm(dz)
+            if not np.isfinite(e):
+                raise StepFailure(s.t, h, norm_r, "NaN or Inf in the Newton correction")
+            z = z + dz
+            self.stats.iterations += 1
+            tries += 1
+            if e <= o.tolerance:
+                self.stats.substeps += 1
+                return self._accept(s, z, h), diag, it
+            slow = e_prev is not None and e > 0.5 * e_prev
+            e_prev = e
+            if not o.reuse_tangent:
+                self.tangent = self._jacobian(s, z, h)
+            elif slow or tries >= o.refresh_after:
+                if fresh and slow and tries >= 3:
+                    break  # a tangent of this very step that does not contract: cut the step
+                self.tangent = self._jacobian(s, z, h)
+                fresh, tries, e_prev = True, 0, None
+        raise StepFailure(s.t, h, norm_r, f"Newton did not converge in {o.max_iterations} iterations")
+
+    def _accept(self, s: StepState, z: np.ndarray, h: float) -> StepState:
+        x, p, v1, vd1, a1, X1, Xd1, b1 = self._unpack(s, z, h, s.t + h)
+        p = p / np.linalg.norm(p, axis=1)[:, None]
+        self.stale = True
+        return StepState(s.t + h, x, p, v1, vd1, a1, X1, Xd1, b1)
+
+    def advance(self, s: StepState, h: float, t_target: float | None = None, _depth: int = 0):
+        """One nominal step of size h (split into halves as needed). Returns (state, diag, iterations)."""
+        try:
+            out = self.try_step(s, h)
+        except StepFailure as exc:
+            if _depth >= self.opt.max_cutbacks:
+                raise
+            self.stats.cutbacks += 1
+            self.tangent = None  # the halves need their own iteration matrix
+            mid, _, it1 = self.advance(s, 0.5 * h, _depth=_depth + 1)
+            end, diag, it2 = self.advance(mid, 0.5 * h, _depth=_depth + 1)
+            out = (end, diag, it1 + it2)
+            del exc
+        if _depth == 0:
+            self.stats.steps += 1
+            if t_target is not None:  # keep the nominal grid exact (no accumulated round-off in t)
+                out = (replace(out[0], t=float(t_target)), out[1], out[2])
+        return out
+
+    # ---- start -----------------------------------------------------------------------------
+    def initial_state(self, t0: float, state: BeamState, v: np.ndarray, X: np.ndarray, mass_blocks) -> StepState:
+        """Consistent start: vdot_0 from the equations of motion, Xdot_0 from the lag equations.
+
+        ``mass_blocks`` (n_node, 6, 6) are the nodal mass matrices at ``state``: the residual is
+        linear in vdot with that matrix, so vdot_0 = -M^-1 r(vdot = 0) node by node.
+        """
+        nn = self.sys.n_node
+        xr, pr, vr, vdr = self.sys.root_motion(t0)
+        x = np.array(state.x, float)
+        p = np.array(state.p, float)
+        x[0], p[0] = xr, pr
+        v = np.array(v, float)
+        v[0] = vr
+        vd = np.zeros((nn, 6))
+        vd[0] = vdr
+        X = np.array(X, float)
+        r_s, r_X, _ = self.sys.evaluate(t0, BeamState(x, p), v, vd, X, np.zeros_like(X), False)
+        C = self.sys.damping
+        if C is not None:
+            r_s = r_s + C @ v[1:].reshape(-1)
+        vd[1:] = -np.linalg.solve(mass_blocks[1:], r_s.reshape(-1, 6)[..., None])[..., 0]
+        Xd = -r_X.reshape(X.shape)
+        return StepState(float(t0), x, p, v, vd, vd.copy(), X, Xd, Xd.copy())
+
+    # ---- checkpoints (bit-identical resume) ---------------------------------------------
+    def cache_arrays(self) -> dict[str, Any]:
+        out = {"stale": np.array(self.stale)}
+        out.update({"stat_" + k: v for k, v in self.stats.arrays().items()})
+        if self.tangent is not None:
+            J = self.tangent.J
+            out["tangent_h"] = np.array(self.tangent.h)
+            if self.tangent.T is not None:
+                out["tangent_T"] = self.tangent.T
+            if isinstance(J, np.ndarray):
+                out["tangent_dense"] = J
+            else:
+                J = J.tocsc()
+                out.update(tangent_data=J.data, tangent_indices=J.indices, tangent_indptr=J.indptr)
+        return out
+
+    def restore_cache(self, d) -> None:
+        self.stale = bool(d["stale"])
+        self.stats = Statistics(**{k: int(d["stat_" + k]) for k in ("steps", "substeps", "iterations", "tangents", "cutbacks")})
+        self.tangent = None
+        if "tangent_h" in d:
+            h = float(d["tangent_h"])
+            if "tangent_dense" in d:
+                J = np.array(d["tangent_dense"])
+            else:
+                J = sp.csc_matrix((d["tangent_data"], d["tangent_indices"], d["tangent_indptr"]), shape=(self.n, self.n))
+            self.tangent = _Tangent(J, h, np.array(d["tangent_T"]) if "tangent_T" in d else None)
