@@ -97,7 +97,6 @@ class _Evaluator:
         self._frozen = None
         self._last_eq = None
         self._damping_cache = {}
-        self._basis = None
 
     def equilibrium(self, U: float):
         case = self.case
@@ -126,12 +125,12 @@ class _Evaluator:
         return eq
 
     def structure_about(self, eq):
-        """(state, K, M, basis, omega^2, C) of the structure about an equilibrium (cached).
+        """(state, K, M, basis, omega^2, C, modes) of the structure about an equilibrium (cached).
 
-        With a modal basis (``n_basis``), the basis is the set of in vacuo modes about the
-        first equilibrium met and is kept for the whole sweep (a Galerkin basis: K and M are
-        the current ones, projected); the damping comes from the modes of the projected
-        (K, M).  Without one, everything is nodal."""
+        The basis is the ``n_basis`` lowest in vacuo modes about this very equilibrium: a
+        basis kept from another equilibrium would not be inextensible in the new shape, and
+        the (nearly rigid) axial stiffness would leak into it.  Without ``n_basis``,
+        everything is nodal."""
         key = id(eq)
         if key not in self._damping_cache:
             from flexwing.analysis.modal import mass_matrix
@@ -140,16 +139,13 @@ class _Evaluator:
             state = BeamState.reference(self.beam) if eq is None else eq.state
             K = StructuralSystem(self.case, beam=self.beam, gravity=self.gravity).jacobian(state).toarray()
             M = mass_matrix(self.beam, state)
-            if not self.n_basis:
-                w2, Phi = modal_basis(K, M, K.shape[0])
-                entry = (state, K, M, None, w2, structural_damping(self.case, K, M, (w2, Phi)), Phi)
+            w2, Phi = modal_basis(K, M, self.n_basis or K.shape[0])
+            C = structural_damping(self.case, K, M, (w2, Phi))
+            if self.n_basis:  # modal coordinates: Phi is mass-normalised
+                C = None if C is None else Phi.T @ C @ Phi
+                entry = (state, K, M, Phi, w2, C, Phi)
             else:
-                if self._basis is None:
-                    self._basis = modal_basis(K, M, self.n_basis)[1]
-                P = self._basis
-                Kr, Mr = P.T @ K @ P, P.T @ M @ P
-                w2, Psi = modal_basis(Kr, Mr, Kr.shape[0])
-                entry = (state, K, M, P, w2, structural_damping(self.case, Kr, Mr, (w2, Psi)), P @ Psi)
+                entry = (state, K, M, None, w2, C, Phi)
             self._damping_cache = {key: entry}
         return self._damping_cache[key]
 
@@ -177,6 +173,8 @@ def _match(prev_vals, prev_vecs, eig: Eigen):
     scale = np.maximum(np.abs(prev_vals)[:, None], 1.0)
     dist = np.abs(prev_vals[:, None] - eig.values[None, :]) / scale
     cost = (1.0 - mac) + 0.1 * np.minimum(dist, 10.0)
+    # an oscillatory branch continues as an oscillatory eigenvalue, a real one as a real one
+    cost = cost + 10.0 * (_oscillatory(prev_vals)[:, None] != _oscillatory(eig.values)[None, :])
     r, c = linear_sum_assignment(cost)
     out = np.empty(len(prev_vals), int)
     out[r] = c
