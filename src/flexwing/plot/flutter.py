@@ -301,7 +301,7 @@ def plot_store_sweep(doc, *, ax=None, file=None, kinds=None, log: bool = True, r
     ax.set_xlabel("store position, span fraction η")
     ax.set_ylabel("natural frequency (Hz)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, frameon=False, ncol=2)
+    ax.legend(fontsize=7, frameon=False, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     if title is None:
         name = case.title if case is not None and case.title else "wing"
         title = f"{name}: frequencies versus store position"
