@@ -244,3 +244,16 @@ def test_simulate_runs_or_says_it_is_not_available(capsys):
     # a 0.1 m/s tip kick moves the tip by about v / omega_flap1 = 0.1 / (2 pi 2.3) ~ 7 mm
     assert 1e-4 < point["tip_uz_range_m"] < 0.03
     assert point["tip_uz_final_m"] < 0  # about the gravity sag
+
+
+def test_pool_workers_start_with_one_blas_thread(monkeypatch):
+    import os
+
+    from flexwing.analysis.sweep import SINGLE_THREADED, _process_pool
+
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")  # a user's own setting is kept
+    with _process_pool(1) as pool:
+        env = pool.submit(dict, os.environ).result()
+    assert env["OMP_NUM_THREADS"] == env["OPENBLAS_NUM_THREADS"] == "1" and env["MKL_NUM_THREADS"] == "3"
+    assert "OMP_NUM_THREADS" not in os.environ and set(SINGLE_THREADED) >= {"OMP_NUM_THREADS"}

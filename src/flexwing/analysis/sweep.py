@@ -30,6 +30,7 @@ import json
 import os
 import time
 from dataclasses import MISSING, asdict, dataclass, fields, replace
+from multiprocessing.context import SpawnContext, SpawnProcess
 from pathlib import Path
 from typing import Any, Callable, ClassVar, Iterable, Iterator, Mapping, Optional
 
@@ -601,13 +602,36 @@ def _run_serial(tasks: list[Task], analysis) -> Iterator[PointRecord]:
         yield _task(i, c, analysis, label)
 
 
+# Each worker process is one core's worth of work: its BLAS and OpenMP libraries get one thread
+# (as Dask's nanny gives its workers) unless the user set these; two-thread BLAS on tiny
+# matrices in two processes on two cores is several times slower, not faster.
+SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+class _SingleThreadedProcess(SpawnProcess):
+    """A ``spawn`` process (a fresh interpreter, as Dask workers are) launched with
+    :data:`SINGLE_THREADED` added to its environment."""
+
+    def start(self):
+        added = {k: v for k, v in SINGLE_THREADED.items() if k not in os.environ}
+        os.environ.update(added)  # the child's environment is taken when it is launched
+        try:
+            super().start()
+        finally:
+            for k in added:
+                os.environ.pop(k, None)
+
+
+class _SingleThreadedSpawn(SpawnContext):
+    Process = _SingleThreadedProcess
+
+
 def _process_pool(workers: int):
-    import multiprocessing
     import signal
     from concurrent.futures import ProcessPoolExecutor
 
-    # fresh interpreters (as Dask workers are); Ctrl-C is the parent's to handle
-    return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+    # Ctrl-C is the parent's to handle: the workers ignore it
+    return ProcessPoolExecutor(workers, mp_context=_SingleThreadedSpawn(),
                                initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
 
 
