@@ -254,6 +254,6 @@ def test_pool_workers_start_with_one_blas_thread(monkeypatch):
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     monkeypatch.setenv("MKL_NUM_THREADS", "3")  # a user's own setting is kept
     with _process_pool(1) as pool:
-        env = pool.submit(dict, os.environ).result()
+        env = dict(zip(SINGLE_THREADED, pool.map(os.getenv, SINGLE_THREADED)))
     assert env["OMP_NUM_THREADS"] == env["OPENBLAS_NUM_THREADS"] == "1" and env["MKL_NUM_THREADS"] == "3"
     assert "OMP_NUM_THREADS" not in os.environ and set(SINGLE_THREADED) >= {"OMP_NUM_THREADS"}
