@@ -79,6 +79,7 @@ class ModalResult:
     modes: tuple[Mode, ...]
     equilibrium: Optional[StaticResult]
     undeformed: bool
+    beam: object = None  # the BeamModel the shapes live on
 
     @property
     def frequencies_hz(self) -> np.ndarray:

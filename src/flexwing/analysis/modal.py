@@ -101,4 +101,4 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
     modes = tuple(
         Mode(float(f), k, o, s, fr) for f, k, o, s, fr in zip(freqs, kinds, orders, shapes, fractions)
     )
-    return ModalResult(modes=modes, equilibrium=eq, undeformed=undeformed)
+    return ModalResult(modes=modes, equilibrium=eq, undeformed=undeformed, beam=beam)

@@ -65,7 +65,7 @@ def run_flutter(args) -> int:
     if args.plot:
         from flexwing.plot.flutter import plot_vg
 
-        plot_vg(res, file=args.plot)
+        plot_vg(res, file=args.plot, case=case)
     if args.json:
         print_json(doc)
     else:

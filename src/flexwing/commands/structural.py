@@ -106,7 +106,7 @@ def run_static(args) -> int:
     if args.plot and res.converged:
         from flexwing.plot.wing3d import plot_wing
 
-        plot_wing(res, file=args.plot)
+        plot_wing(res, file=args.plot, case=case)
     if args.json:
         print_json(doc)
     else:
@@ -145,7 +145,7 @@ def run_modes(args) -> int:
     if args.plot:
         from flexwing.plot.wing3d import plot_modes
 
-        plot_modes(res, file=args.plot)
+        plot_modes(res, file=args.plot, case=case)
     if args.json:
         print_json(doc)
     else:
@@ -171,7 +171,7 @@ def _modes_versus_speed(args, case) -> int:
     if args.plot:
         from flexwing.plot.flutter import plot_vg
 
-        plot_vg(res, file=args.plot)
+        plot_vg(res, file=args.plot, case=case)
     if args.json:
         print_json(doc)
     else:
@@ -203,7 +203,7 @@ def _modes_versus_store(args, case) -> int:
     if args.plot:
         from flexwing.plot.flutter import plot_store_sweep
 
-        plot_store_sweep(doc, file=args.plot)
+        plot_store_sweep(doc, file=args.plot, case=case)
     if args.json:
         print_json(doc)
     else:
