@@ -183,4 +183,5 @@ class StaticAeroLoads:
             "alpha_deg": np.rad2deg(np.asarray(kin.inp.alpha_34).real),
             "cl": np.asarray(CL).real, "cd": np.asarray(CD).real, "cm": np.asarray(CM).real,
             "lift_per_span": np.asarray(kin.q * self.strips.beam.chord * CL).real,
+            "f_st": np.asarray(self.polar.f_st(np.asarray(kin.inp.alpha_34).real)).real,
         }

@@ -103,3 +103,42 @@ max_iterations = 5
     code, out, err = run(capsys, "static", str(case))
     assert code == 3
     assert "load level" in err and "residual" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_speed_far_past_divergence_exit_code_3(capsys, tmp_path):
+    # Patil wing (divergence 37 m/s) at 2 deg and 400 m/s: no equilibrium is found
+    case = tmp_path / "fast.toml"
+    case.write_text("""
+[wing]
+span = 16.0
+elements = 16
+[section]
+chord = 1.0
+GJ = 1.0e4
+EI_flap = 2.0e4
+EI_lag = 4.0e6
+mass = 0.75
+inertia_twist = 0.1
+[flight]
+density = 0.0889
+root_aoa_deg = 2.0
+gravity = 0.0
+[aero]
+airfoil = "naca0012"
+model = "steady"
+""")
+    code, out, err = run(capsys, "static", str(case), "--speed", "400")
+    assert code == 3
+    assert "past divergence" in err and "load level" in err and "Traceback" not in err
+
+
+def test_flutter_output_files_are_deterministic(capsys, tmp_path):
+    outs = []
+    for k in range(2):
+        d = tmp_path / f"run{k}"
+        code, _, _ = run(capsys, "flutter", "patil", "--approach", "linear", "--speeds", "25:40:4", "--out", str(d))
+        assert code == 0
+        outs.append({p.name: p.read_bytes() for p in sorted(d.iterdir())})
+    assert outs[0].keys() == outs[1].keys() and len(outs[0]) >= 2
+    assert outs[0] == outs[1]

@@ -118,9 +118,21 @@ def run_static(args) -> int:
         print(f"  tip position     ({x:.6g}, {y:.6g}, {z:.6g}) m")
         print(f"  tip displacement ({ux:.6g}, {uy:.6g}, {uz:.6g}) m")
         print(f"  tip twist        {res.tip_twist_deg:.6g} deg (nose-up)")
+        _stall_note(res)
     if not res.converged:
         raise _not_converged(res)
     return 0
+
+
+def _stall_note(res) -> None:
+    """Say so when strips are in separated flow: the equilibrium may lie past divergence."""
+    if not res.strips:
+        return
+    sep = np.asarray(res.strips["f_st"]) < 0.99
+    if sep.any():
+        a = np.abs(np.asarray(res.strips["alpha_deg"]))
+        print(f"  note: {int(sep.sum())} of {sep.size} strips in separated flow (|alpha| up to {a.max():.3g} deg); "
+              "an equilibrium in stall may lie past the divergence speed")
 
 
 def modes_document(res) -> dict:
