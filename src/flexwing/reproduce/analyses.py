@@ -1,0 +1,206 @@
+"""The analyses behind the reproduction, each computed once per run and kept on disk.
+
+Every analysis is a call of the public API (``solve_modes``, ``static_path``,
+``flutter_sweep``, ``run_section``, ``bifurcation_sweep``) on a shipped case; nothing is
+re-implemented here.  Results are memoised in memory and pickled under ``OUT/.cache`` (through
+a temporary file and a rename), so an interrupted run continued with ``--resume`` does not
+repeat a finished sweep.
+
+Choices made here (reported in the report's notes):
+
+- the nonlinear approach's eigenvalues are taken on the nodal degrees of freedom
+  (``n_basis=None``).  The default modal Galerkin basis is built once, about the first
+  equilibrium of the sweep; along the nonlinear path the equilibrium moves, the flap modes
+  of the later equilibria couple with the (very stiff) axial motion differently, and the
+  fixed basis locks: the first flap mode vanishes from the projected problem from the second
+  speed on.  The other approaches linearise about one equilibrium for the whole sweep, where
+  the basis is exact enough (their flutter speeds agree with the nodal ones to 0.01 m/s).
+- the incremental sweeps start at the first speed of the grid (not at U0), so a wing already
+  unstable at its prestress speed shows its crossing below U0 instead of none.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from flexwing.reproduce.settings import Settings
+
+#: cases used, by role; all are shipped with flexwing
+CASE_NAMES = {
+    "no_store": "tang_dowell",
+    "store": "tang_dowell_store",
+    "naca0012": "tang_dowell_naca0012",
+}
+FLUTTER_CASE = "store"
+POLAR = "naca6315"
+
+
+class Analyses:
+    """Cases and cached analyses of one reproduction run."""
+
+    def __init__(self, settings: Settings, cache_dir: Path | None = None):
+        self.settings = settings
+        self.cache_dir = Path(cache_dir) if cache_dir is not None else None
+        self._memo: dict[str, object] = {}
+        self._cases: dict[str, object] = {}
+
+    # ---- cases --------------------------------------------------------------------------------
+    def case(self, role: str, *, root_aoa_deg: float | None = None):
+        """The shipped case of ``role`` (see CASE_NAMES), at this run's mesh, optionally with
+        another root angle of attack."""
+        key = f"{role}:{root_aoa_deg}"
+        if key not in self._cases:
+            from flexwing.io.case_file import load_case, set_case_value
+
+            c = load_case(CASE_NAMES[role])
+            if self.settings.elements is not None:
+                c = set_case_value(c, "wing.elements", int(self.settings.elements))
+            if root_aoa_deg is not None and abs(root_aoa_deg - c.flight.root_aoa_deg) > 1e-12:
+                c = set_case_value(c, "flight.root_aoa_deg", float(root_aoa_deg))
+            self._cases[key] = c
+        return self._cases[key]
+
+    def used_cases(self) -> dict[str, object]:
+        """{file name: case} of every case loaded so far (for the report and the cases folder)."""
+        out = {}
+        for key, c in self._cases.items():
+            role, aoa = key.split(":")
+            name = CASE_NAMES[role] + ("" if aoa == "None" else f"_root{float(aoa):g}deg".replace(".", "p"))
+            out[name] = c
+        return out
+
+    # ---- memo ---------------------------------------------------------------------------------
+    def cached(self, key: str, compute, *, persist: bool = True):
+        if key in self._memo:
+            return self._memo[key]
+        path = self._cache_path(key) if persist else None
+        if path is not None and path.is_file():
+            try:
+                with open(path, "rb") as fh:
+                    value = pickle.load(fh)
+                self._memo[key] = value
+                return value
+            except Exception:  # a damaged or stale cache entry: compute again
+                path.unlink(missing_ok=True)
+        value = compute()
+        self._memo[key] = value
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            try:
+                with os.fdopen(fd, "wb") as fh:
+                    pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
+                os.replace(tmp, path)
+            except BaseException:
+                Path(tmp).unlink(missing_ok=True)
+                raise
+        return value
+
+    def _cache_path(self, key: str) -> Path | None:
+        if self.cache_dir is None:
+            return None
+        safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in key)
+        return self.cache_dir / f"{safe}.pkl"
+
+    # ---- structure ----------------------------------------------------------------------------
+    def modes(self, role: str, *, undeformed: bool = False):
+        from flexwing.analysis.modal import solve_modes
+
+        return self.cached(f"modes-{role}-{'undeformed' if undeformed else 'gravity'}",
+                           lambda: solve_modes(self.case(role), n=self.settings.n_modes, undeformed=undeformed),
+                           persist=False)
+
+    def store_sweep(self):
+        """[(eta, ModalResult)] with the store of the flutter case moved along the span, U = 0."""
+        from flexwing.analysis.modal import solve_modes
+        from flexwing.io.case_file import set_case_value
+
+        def run():
+            import warnings
+
+            from flexwing.io.case_file import CaseWarning
+
+            base = self.case(FLUTTER_CASE)
+            out = []
+            for eta in self.settings.store_etas:
+                with warnings.catch_warnings():  # "the store is at the clamped root": intended at eta = 0
+                    warnings.simplefilter("ignore", CaseWarning)
+                    case = set_case_value(base, "store.0.eta", float(eta))
+                out.append((float(eta), solve_modes(case, n=self.settings.n_modes)))
+            return out
+
+        return self.cached("store-sweep", run)
+
+    def path(self, role: str, *, root_aoa_deg: float | None = None, linear_structure: bool = False):
+        from flexwing.analysis.static import static_path
+
+        case = self.case(role, root_aoa_deg=root_aoa_deg)
+        key = f"path-{role}-{root_aoa_deg}-{'linear' if linear_structure else 'nonlinear'}"
+        return self.cached(key, lambda: static_path(case, np.array(self.settings.path_speeds),
+                                                    linear_structure=linear_structure), persist=False)
+
+    def modes_along_path(self):
+        """[(U, ModalResult)] in vacuo modes about the nonlinear equilibria of the flutter case."""
+        from flexwing.analysis.modal import solve_modes
+
+        def run():
+            from flexwing.io.case_file import set_case_value
+
+            # the structure alone (no air: density 0) linearised about each aeroelastic equilibrium,
+            # so the prestress of the static air loads is in, their load stiffness is not
+            vacuo = set_case_value(self.case(FLUTTER_CASE), "flight.density", 0.0)
+            out = []
+            for r in self.path(FLUTTER_CASE):
+                if any(abs(r.speed - U) < 1e-9 for U in self.settings.modal_speeds) and r.converged:
+                    out.append((float(r.speed), solve_modes(vacuo, n=self.settings.n_modes, about=r)))
+            return out
+
+        return self.cached("modes-along-path", run, persist=False)
+
+    # ---- aeroelastic --------------------------------------------------------------------------
+    def flutter(self, approach: str, u0: float | None = None):
+        from flexwing.analysis.flutter import flutter_sweep
+
+        s = self.settings
+        case = self.case(FLUTTER_CASE)
+        n_basis = None if approach == "nonlinear" else 30
+        key = f"flutter-{approach}-{u0}"
+        return self.cached(key, lambda: flutter_sweep(case, np.array(s.flutter_speeds), approach=approach, u0=u0,
+                                                      n_basis=n_basis, tolerance=s.flutter_tolerance))
+
+    @staticmethod
+    def basis_note(approach: str) -> str:
+        return "nodal" if approach == "nonlinear" else "30 in vacuo modes"
+
+    # ---- sections -----------------------------------------------------------------------------
+    def pitch_loops(self):
+        from flexwing.analysis.section import HarmonicPitch, run_section
+        from flexwing.reproduce.paper import SECTION_INPUTS as P
+
+        s = self.settings
+        return self.cached("pitch-loops", lambda: {
+            m: run_section(POLAR, HarmonicPitch(m, P["amplitude_deg"], P["k"], cycles=s.section_cycles),
+                           steps_per_cycle=s.section_steps_per_cycle)
+            for m in P["means_deg"]}, persist=False)
+
+    def mexican_hat(self):
+        from flexwing.analysis.section import MexicanHat, run_section
+        from flexwing.reproduce.paper import SECTION_INPUTS as P
+
+        s = self.settings
+        return self.cached("mexican-hat", lambda: {
+            m: run_section(POLAR, MexicanHat(m, P["amplitude_deg"], tw=P["tw"], t0=P["t0"]), dt=s.section_dt)
+            for m in P["means_deg"]}, persist=False)
+
+    # ---- time marching ------------------------------------------------------------------------
+    def limit_cycles(self):
+        from flexwing.analysis.lco import bifurcation_sweep
+
+        s = self.settings
+        case = self.case(FLUTTER_CASE)
+        return self.cached("lco", lambda: bifurcation_sweep(case, list(s.lco_speeds), t_end=s.lco_t_end, dt=s.lco_dt))

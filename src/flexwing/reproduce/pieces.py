@@ -1,0 +1,436 @@
+"""The pieces of the reproduction: each computes what it needs (through :class:`Analyses`), writes
+its tables (CSV) and figures (PNG + SVG) and returns what the report says about them.
+
+A piece is ``run(ctx) -> None``; it calls ``ctx.table(stem, rows, caption)``,
+``ctx.figure(fig, stem, caption)`` and ``ctx.note(text)``.  The order of :data:`PIECES` is the
+order of the run and of the report.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from flexwing.reproduce import figures as F
+from flexwing.reproduce import paper
+from flexwing.reproduce.analyses import FLUTTER_CASE, POLAR
+from flexwing.reproduce.tables import pct, read_csv
+
+
+@dataclass(frozen=True)
+class Piece:
+    name: str
+    title: str
+    run: Callable
+    always: bool = False  # re-run even when resuming (cheap pieces derived from others' files)
+
+
+STORE_LABEL = "with store at the tip"
+
+
+def _f(v):
+    return None if v is None or not math.isfinite(float(v)) else float(v)
+
+
+# ---- Table 1 ----------------------------------------------------------------------------------
+def table1(ctx):
+    A = ctx.analyses
+    rows = []
+    for store, role in ((False, "no_store"), (True, "store")):
+        m_grav = A.modes(role)
+        m_und = A.modes(role, undeformed=True)
+        for label, kind, order in paper.TABLE1_MODES:
+            ours = _freq(m_grav, kind, order)
+            und = _freq(m_und, kind, order)
+            pm = paper.TABLE1[(store, "model")].get((kind, order))
+            pe = paper.TABLE1[(store, "experiment")].get((kind, order))
+            rows.append({
+                "configuration": STORE_LABEL if store else "without store",
+                "mode": label, "kind": kind, "order": order,
+                "paper_model_hz": pm, "paper_experiment_hz": pe,
+                "paper_percent": paper.TABLE1_PERCENT[store].get((kind, order)),
+                "flexwing_hz": ours, "diff_model_pct": pct(ours, pm), "diff_experiment_pct": pct(ours, pe),
+                "flexwing_undeformed_hz": und,
+            })
+    ctx.table("table1_frequencies", rows,
+              "Table 1: the five lowest natural frequencies without and with the tip store. flexwing: modes about "
+              "the static equilibrium under gravity (wing and store weight) at U = 0, as the paper's NL model; "
+              "the undeformed-wing values are given for comparison. Δ = (flexwing − paper)/paper.")
+    ctx.note("Table 1 uses the shipped cases tang_dowell and tang_dowell_store (centre of mass on the elastic "
+             "axis; the store's rotary inertias read as documented in the case file).")
+
+
+def _freq(modal, kind, order):
+    try:
+        return float(modal.first(kind, order).frequency_hz)
+    except KeyError:
+        return None
+
+
+# ---- Figs. 3-5 --------------------------------------------------------------------------------
+def fig03(ctx):
+    from flexwing.aero.polar import load_polar
+
+    polar = load_polar(POLAR)
+    s = polar.summary()
+    ctx.figure(F.fig_polar(polar), "fig03_static_polar",
+               f"Fig. 3: static lift C_L^st, attached line, fully separated lift C_L^fs and separation point f^st of "
+               f"the shipped {POLAR} polar (α0 = {s['alpha0_deg']:.2f}°, C_Lα = {s['CLa_per_rad']:.3f}/rad). "
+               "The shaded band is the range of the tabulated data; outside it the polar is extended.")
+    rows = [{"quantity": "zero-lift angle alpha0", "value": s["alpha0_deg"], "unit": "deg"},
+            {"quantity": "lift slope CLa", "value": s["CLa_per_rad"], "unit": "1/rad"},
+            {"quantity": "CD0", "value": s["CD0"], "unit": "-"},
+            {"quantity": "CM0 (about c/4)", "value": s["CM0"], "unit": "-"},
+            {"quantity": "stall angle", "value": s["alpha_stall_deg"], "unit": "deg"},
+            {"quantity": "CL max", "value": s["cl_max"], "unit": "-"}]
+    ctx.table("fig03_polar_quantities", rows, f"Quantities identified from the {POLAR} polar (Fig. 3).")
+
+
+def fig04(ctx):
+    runs = ctx.analyses.pitch_loops()
+    from flexwing.analysis.section import loop_area
+
+    ctx.figure(F.fig_pitch_loops(runs), "fig04_pitch_loops",
+               "Fig. 4: lift, drag and moment loops of the NACA 6315 section in harmonic pitch α_m ± 4°, k = 0.1, "
+               "α_m = 3, 12, 21° (Risø dynamic stall, T_u = 1 s, τ_p = 1.7, τ_f = 3).")
+    rows = []
+    for m, r in runs.items():
+        lc = r.last_cycle()
+        rows.append({"mean_deg": m, "cl_min": float(lc.cl.min()), "cl_max": float(lc.cl.max()),
+                     "cl_loop_area_rad": loop_area(r, "cl"), "cd_max": float(lc.cd.max()),
+                     "cm_min": float(lc.cm.min())})
+    ctx.table("fig04_loops", rows, "Fig. 4, per mean angle: extremes over the last cycle and the signed area of "
+                                   "the lift loop (> 0 counter-clockwise). The paper gives no numbers.")
+
+
+def fig05(ctx):
+    runs = ctx.analyses.mexican_hat()
+    ctx.figure(F.fig_mexican_hat(runs), "fig05_mexican_hat",
+               "Fig. 5: Mexican-hat pitch input (mean 3, 12, 21°, +4°, t_w = 15 s, t_0 = 100 s) and the unsteady "
+               "coefficients, each divided by its steady value at t = 0.")
+    rows = []
+    for m, r in runs.items():
+        k = int(np.argmax(r.cl))
+        rows.append({"mean_deg": m, "cl_steady": float(r.cl[0]), "cl_peak": float(r.cl[k]),
+                     "t_cl_peak_s": float(r.t[k]), "t_alpha_peak_s": float(r.t[int(np.argmax(r.alpha_deg))])})
+    ctx.table("fig05_mexican_hat", rows, "Fig. 5: steady and peak lift; the paper notes the lift peaks before the "
+                                         "angle does (t_cl_peak < t_alpha_peak).")
+
+
+# ---- Figs. 6-8 --------------------------------------------------------------------------------
+def fig06(ctx):
+    A = ctx.analyses
+    paths = {aoa: A.path("naca0012", root_aoa_deg=aoa) for aoa in paper.FIG6_ROOT_AOA_DEG}
+    ctx.figure(F.fig_paths_naca0012(paths), "fig06_paths_naca0012",
+               "Fig. 6: tip flap displacement (a, c) and tip twist (b, d) versus airspeed, NACA 0012 with the tip "
+               "store, root angle of attack 1° (a, b) and 2.2° (c, d). The paper's curves carry no printed values.")
+    rows = []
+    for i, U in enumerate(A.settings.path_speeds):
+        row = {"speed_m_s": U}
+        for aoa, path in paths.items():
+            r = path[i]
+            tag = f"{aoa:g}".replace(".", "p")
+            row[f"tip_uz_root{tag}deg_m"] = float(r.tip_displacement[2]) if r.converged else None
+            row[f"tip_twist_root{tag}deg_deg"] = r.tip_twist_deg if r.converged else None
+        rows.append(row)
+    ctx.table("fig06_paths_naca0012", rows, "Fig. 6 data: tip flap displacement u_z (m, up) and tip twist (deg, "
+                                            "nose-up) along the equilibrium paths.")
+    _not_converged(ctx, paths)
+
+
+def _not_converged(ctx, paths):
+    for lab, path in paths.items():
+        bad = [r.speed for r in path if not r.converged]
+        if bad:
+            ctx.note(f"path {lab}: no equilibrium at {', '.join(f'{u:g}' for u in bad)} m/s")
+
+
+def fig07ab(ctx):
+    A = ctx.analyses
+    lin = A.path(FLUTTER_CASE, linear_structure=True)
+    nl = A.path(FLUTTER_CASE)
+    Uh = paper.HARDENING_SPEED
+    rows = []
+    for i, U in enumerate(A.settings.path_speeds):
+        a, b = lin[i], nl[i]
+        rows.append({"speed_m_s": U,
+                     "tip_uz_linear_m": float(a.tip_displacement[2]) if a.converged else None,
+                     "tip_twist_linear_deg": a.tip_twist_deg if a.converged else None,
+                     "tip_uz_nonlinear_m": float(b.tip_displacement[2]) if b.converged else None,
+                     "tip_twist_nonlinear_deg": b.tip_twist_deg if b.converged else None})
+    diffs, hard = {}, []
+    at = [r for r in rows if abs(r["speed_m_s"] - Uh) < 1e-9]
+    for q, key, unit in (("uz", "tip_uz", "m"), ("twist", "tip_twist", "deg")):
+        if at and at[0][f"{key}_linear_{unit}"] is not None and at[0][f"{key}_nonlinear_{unit}"] is not None:
+            lv, nv = at[0][f"{key}_linear_{unit}"], at[0][f"{key}_nonlinear_{unit}"]
+            diffs[q] = pct(lv, nv)
+            hard.append({"quantity": f"tip {'flap displacement' if q == 'uz' else 'twist'} at {Uh:g} m/s",
+                         "unit": unit, "linear": lv, "nonlinear": nv,
+                         "flexwing_difference_pct": diffs[q], "paper_difference_pct": paper.HARDENING.value,
+                         "source": paper.HARDENING.source})
+    ctx.figure(F.fig_paths_naca6315(lin, nl, diffs), "fig07ab_paths_naca6315",
+               "Fig. 7a-b: tip flap displacement and tip twist versus airspeed, NACA 6315, root angle 0°, tip store, "
+               "linear against nonlinear structural model. The paper states the two differ by about 17 % at "
+               "35 m/s, the nonlinear one stiffer; the box gives flexwing's (linear − nonlinear)/nonlinear.")
+    ctx.table("fig07ab_paths_naca6315", rows, "Fig. 7a-b data: tip flap displacement u_z (m) and tip twist (deg), "
+                                              "linear and nonlinear structure.")
+    if hard:
+        ctx.table("fig07ab_hardening", hard, "Linear against nonlinear structure at 35 m/s: (linear − "
+                                             "nonlinear)/nonlinear, flexwing and the paper's ‘about 17 %’.")
+    _not_converged(ctx, {"linear structure": lin, "nonlinear structure": nl})
+
+
+def fig07c(ctx):
+    A = ctx.analyses
+    nl = A.flutter("nonlinear")
+    modal = A.modes_along_path()
+    ctx.figure(F.fig_frequencies_vs_speed(nl, modal), "fig07c_frequencies_vs_speed",
+               "Fig. 7c: lowest flapping, lagging and twisting frequencies versus airspeed, divided by their value "
+               "at the lowest speed: imaginary parts of the aeroelastic eigenvalues about the nonlinear static "
+               "equilibrium (solid) and in vacuo modes about the same equilibria (dashed).")
+    rows = []
+    for i, U in enumerate(nl.speeds):
+        row = {"speed_m_s": float(U)}
+        for kind in ("flap", "lag", "twist"):
+            j = F.branch_index(nl, kind, 1)
+            row[f"{kind}1_aeroelastic_hz"] = float(nl.frequency_hz[i, j]) if j is not None else None
+        rows.append(row)
+    ctx.table("fig07c_frequencies_vs_speed", rows, "Fig. 7c data: aeroelastic frequencies (Hz) of the tracked "
+                                                   "branches about the nonlinear equilibrium.")
+    rows = [{"speed_m_s": U, **{f"{k}1_in_vacuo_hz": _freq(m, k, 1) for k in ("flap", "lag", "twist")}}
+            for U, m in modal]
+    ctx.table("fig07c_in_vacuo", rows, "Fig. 7c data: in vacuo frequencies (Hz) about the nonlinear equilibrium.")
+
+
+def fig07d(ctx):
+    A = ctx.analyses
+    sweep = A.store_sweep()
+    base = A.modes("no_store")
+    ctx.figure(F.fig_frequencies_vs_store(sweep, base), "fig07d_frequencies_vs_store",
+               "Fig. 7d: lowest flapping, lagging and twisting frequencies versus the store's span position at "
+               "U = 0, divided by those of the wing without store. Open diamonds: the paper's Table 1 ratio (store "
+               "at the tip, NL model); crosses: the experiment's.")
+    rows = []
+    for eta, m in sweep:
+        row = {"store_eta": eta}
+        for kind in ("flap", "lag", "twist"):
+            f = _freq(m, kind, 1)
+            row[f"{kind}1_hz"] = f
+            row[f"{kind}1_ratio"] = None if f is None else f / base.first(kind, 1).frequency_hz
+        rows.append(row)
+    ctx.table("fig07d_frequencies_vs_store", rows, "Fig. 7d data: frequencies (Hz) and their ratio to the wing "
+                                                   "without store.")
+
+
+def fig08(ctx):
+    A = ctx.analyses
+    path = A.path(FLUTTER_CASE)
+    picked = [r for U in paper.WING3D_SPEEDS for r in path if abs(r.speed - U) < 1e-9 and r.converged]
+    ctx.figure(F.fig_wing3d(picked), "fig08_wing3d",
+               "Fig. 8: the deformed wing (NACA 6315, tip store, root 0°, gravity on) at 10, 20 and 30 m/s, drawn to "
+               "true scale over the undeformed wing (grey).")
+    rows = [{"speed_m_s": r.speed, "tip_ux_m": float(r.tip_displacement[0]), "tip_uy_m": float(r.tip_displacement[1]),
+             "tip_uz_m": float(r.tip_displacement[2]), "tip_twist_deg": r.tip_twist_deg} for r in picked]
+    ctx.table("fig08_tip_positions", rows, "Fig. 8 data: tip displacement (m; x aft, y span, z up) and twist (deg).")
+
+
+# ---- flutter ----------------------------------------------------------------------------------
+def _flutter_row(res, approach, u0=None, pub=None):
+    fs = res.flutter_speed
+    return {"approach": approach, "u0_m_s": u0, "paper_flutter_m_s": pub, "flexwing_flutter_m_s": _f(fs),
+            "diff_pct": pct(fs, pub), "flexwing_frequency_hz": _f(res.flutter_frequency_hz),
+            "flexwing_mode": res.flutter_mode, "flexwing_divergence_m_s": _f(res.divergence_speed),
+            "eigenvectors": None}
+
+
+def flutter(ctx):
+    A = ctx.analyses
+    rows, results = [], {}
+    for ap in ("linear", "self-weight", "nonlinear"):
+        res = A.flutter(ap)
+        results[ap] = res
+        row = _flutter_row(res, ap, pub=paper.FLUTTER_SPEED[ap].value)
+        row["eigenvectors"] = A.basis_note(ap)
+        rows.append(row)
+        for m in res.messages:
+            ctx.note(f"{ap}: {m}")
+    for u0 in paper.ROOT_LOCUS_U0:
+        res = A.flutter("incremental", u0)
+        row = _flutter_row(res, "incremental", u0=u0)
+        row["eigenvectors"] = A.basis_note("incremental")
+        rows.append(row)
+    U = A.settings.flutter_speeds
+    ctx.table("flutter_speeds", rows,
+              f"Flutter speeds of the four approaches (NACA 6315, tip store, root 0°, Risø aerodynamics linearised; "
+              f"sweep {U[0]:g}–{U[-1]:g} m/s, crossings refined to {A.settings.flutter_tolerance:g} m/s). The paper "
+              "prints no number for the incremental approach (its Fig. 9d is a curve). Δ = (flexwing − paper)/paper.")
+    fs = {ap: results[ap].flutter_speed for ap in results}
+    ratio_rows = []
+    for (a, b), pub in paper.FLUTTER_RATIOS.items():
+        ours = pct(fs[a], fs[b]) if fs[a] is not None and fs[b] is not None else None
+        ratio_rows.append({"quantity": f"{a} flutter speed above the {b} one", "unit": "%", "paper": pub.value,
+                           "flexwing": ours, "source": pub.source})
+    ctx.table("flutter_ratios", ratio_rows, "How much the nonlinear flutter speed exceeds the others (%).")
+    ctx.figure(F.fig_vg(results), "flutter_vg",
+               "Frequencies and damping ratios of the tracked branches versus airspeed for the linear, self-weight "
+               "and nonlinear approaches; the computed flutter point is a red star, the paper's flutter speed a grey "
+               "dashed line.")
+
+
+def _locus_sweeps(A):
+    out = {"linear model": A.flutter("linear")}
+    for u0 in paper.ROOT_LOCUS_U0:
+        out[f"U0 = {u0:g} m/s"] = A.flutter("incremental", u0)
+    return out
+
+
+def fig09abc(ctx):
+    A = ctx.analyses
+    sweeps = _locus_sweeps(A)
+    ctx.figure(F.fig_root_loci(sweeps), "fig09ab_root_loci",
+               "Fig. 9a-b: paths of the lowest flapping (a) and twisting (b) eigenvalues as the speed grows, for the "
+               "linear model and the incremental approach about the equilibria at U0 = 10, 20, 30 m/s.")
+    ctx.figure(F.fig_growth_vs_speed(sweeps), "fig09c_growth_vs_speed",
+               "Fig. 9c: real parts of the lowest flapping, lagging and twisting eigenvalues versus airspeed; the "
+               "grey band is the flutter region.")
+    rows = []
+    for label, res in sweeps.items():
+        for kind in ("flap", "lag", "twist"):
+            j = F.branch_index(res, kind, 1)
+            if j is None:
+                continue
+            for U, s in zip(res.speeds, res.branches[:, j]):
+                rows.append({"sweep": label, "mode": f"{kind} 1", "speed_m_s": float(U),
+                             "re_per_s": float(s.real), "im_over_2pi_hz": float(s.imag / (2 * np.pi))})
+    ctx.table("fig09abc_eigenvalues", rows, "Fig. 9a-c data: eigenvalues s of the lowest flapping, lagging and "
+                                            "twisting branches.")
+
+
+def fig09d(ctx):
+    A = ctx.analyses
+    rows = []
+    for u0 in A.settings.u0_grid:
+        res = A.flutter("incremental", u0)
+        fs = _f(res.flutter_speed)
+        rows.append({"u0_m_s": u0, "flexwing_flutter_m_s": fs, "flexwing_frequency_hz": _f(res.flutter_frequency_hz),
+                     "flexwing_mode": res.flutter_mode,
+                     "crossing_below_u0": None if fs is None else ("yes" if fs < u0 else "no")})
+    ours = {ap: A.flutter(ap).flutter_speed for ap in ("linear", "self-weight", "nonlinear")}
+    ctx.figure(F.fig_flutter_vs_u0(rows, ours), "fig09d_flutter_vs_u0",
+               "Fig. 9d: flutter speed of the incremental approach (equilibrium frozen at U0, aerodynamics following "
+               "U) versus U0, with the three other approaches' flutter speeds, flexwing (solid) and the paper "
+               "(dashed: 32.5, 33.8, 40.1 m/s).")
+    ctx.table("fig09d_flutter_vs_u0", rows, "Fig. 9d data: incremental flutter speed versus the prestress speed U0.")
+
+
+def fig10(ctx):
+    A = ctx.analyses
+    res = A.flutter("nonlinear")
+    if res.flutter_speed is None:
+        for ap in ("self-weight", "linear"):
+            if A.flutter(ap).flutter_speed is not None:
+                ctx.note(f"the nonlinear approach finds no flutter in the sweep; Fig. 10 shows the {ap} approach's")
+                res = A.flutter(ap)
+                break
+    if res.flutter_speed is None:
+        raise RuntimeError("no approach finds flutter in the sweep: nothing to draw for Fig. 10")
+    ctx.figure(F.fig_flutter_mode(res), "fig10_flutter_mode",
+               f"Fig. 10: (a) the static equilibrium at the flutter speed and (b) the flutter mode on it "
+               f"({res.approach} approach; the real part of the complex eigenvector, scaled for drawing).")
+    phi = np.asarray(res.flutter_vector).reshape(-1, 6)
+    tip = phi[-1] / phi[-1, 2] if abs(phi[-1, 2]) > 0 else phi[-1]
+    rows = [{"approach": res.approach, "flexwing_flutter_m_s": res.flutter_speed,
+             "flexwing_frequency_hz": res.flutter_frequency_hz, "flexwing_mode": res.flutter_mode,
+             "tip_twist_per_tip_uz_rad_m_abs": float(abs(tip[4])),
+             "tip_twist_per_tip_uz_phase_deg": float(np.degrees(np.angle(tip[4])))}]
+    ctx.table("fig10_flutter_mode", rows, "Fig. 10 data: the flutter point drawn and the tip twist per unit tip flap "
+                                          "displacement of the flutter eigenvector (magnitude rad/m, phase).")
+
+
+def lco(ctx):
+    A = ctx.analyses
+    try:
+        bif = A.limit_cycles()
+    except (ImportError, AttributeError, TypeError, NotImplementedError) as exc:
+        raise Unavailable(f"the time-marching API does not run here ({type(exc).__name__}: {exc})") from exc
+    flutter = {ap: A.flutter(ap).flutter_speed for ap in ("linear", "nonlinear")}
+    ctx.figure(F.fig_lco(bif, flutter), "lco_bifurcation",
+               "Post-flutter limit cycles (the paper announces them for later work and shows none): amplitude of the "
+               "tip flap displacement and twist at the end of time-marching runs of the full nonlinear model (Risø "
+               "dynamic stall), speed stepped up and back down, each run starting from the previous final state.")
+    rows = []
+    for p in bif.points:
+        d = p.lco.as_dict()
+        rows.append({"speed_m_s": p.speed, "direction": p.direction, "state": d["state"], "converged": p.converged,
+                     "amplitude_flap_m": d["amplitude_flap"], "amplitude_twist_deg": d["amplitude_twist_deg"],
+                     "frequency_hz": d["frequency_hz"], "growth_rate_per_s": d["growth_rate"],
+                     "mean_flap_m": d["mean_flap"]})
+        if not p.converged:
+            ctx.note(f"LCO run at {p.speed:g} m/s ({p.direction}) stopped: {p.message}")
+    s = A.settings
+    ctx.table("lco_bifurcation", rows, f"Limit cycles: each run {s.lco_t_end:g} s at a step of {s.lco_dt:g} s, "
+                                       "perturbed by a tip velocity of 0.05 m/s; amplitudes (max − min)/2 over the "
+                                       "last 40 % of the run.")
+
+
+class Unavailable(RuntimeError):
+    """A piece that cannot be made with this build (not a failure of the model)."""
+
+
+# ---- summary ----------------------------------------------------------------------------------
+def summary(ctx):
+    rows = []
+    t1 = ctx.read_table("table1_frequencies")
+    for r in t1 or []:
+        for col, what in (("paper_model_hz", "paper NL model"), ("paper_experiment_hz", "experiment")):
+            if r[col] is not None:
+                rows.append({"quantity": f"{r['mode']}, {r['configuration']} (vs {what})", "unit": "Hz",
+                             "paper": r[col], "flexwing": r["flexwing_hz"],
+                             "difference": None if r["flexwing_hz"] is None else r["flexwing_hz"] - r[col],
+                             "diff_pct": pct(r["flexwing_hz"], r[col]),
+                             "source": paper.table1(r["configuration"] == STORE_LABEL,
+                                                    "model" if col == "paper_model_hz" else "experiment",
+                                                    r["kind"], int(r["order"])).source})
+    for r in ctx.read_table("flutter_speeds") or []:
+        if r["paper_flutter_m_s"] is not None:
+            ours = r["flexwing_flutter_m_s"]
+            rows.append({"quantity": f"flutter speed, {r['approach']} approach", "unit": "m/s",
+                         "paper": r["paper_flutter_m_s"], "flexwing": ours,
+                         "difference": None if ours is None else ours - r["paper_flutter_m_s"],
+                         "diff_pct": pct(ours, r["paper_flutter_m_s"]),
+                         "source": paper.FLUTTER_SPEED[r["approach"]].source})
+    for r in ctx.read_table("flutter_ratios") or []:
+        rows.append({"quantity": r["quantity"], "unit": "%", "paper": r["paper"], "flexwing": r["flexwing"],
+                     "difference": None if r["flexwing"] is None else r["flexwing"] - r["paper"], "diff_pct": None,
+                     "source": r["source"]})
+    for r in ctx.read_table("fig07ab_hardening") or []:
+        rows.append({"quantity": f"linear vs nonlinear structure, {r['quantity']}", "unit": "%",
+                     "paper": r["paper_difference_pct"], "flexwing": r["flexwing_difference_pct"],
+                     "difference": None if r["flexwing_difference_pct"] is None
+                     else r["flexwing_difference_pct"] - r["paper_difference_pct"], "diff_pct": None,
+                     "source": r["source"]})
+    ctx.table("paper_vs_flexwing", rows,
+              "Every number the paper prints next to flexwing's. difference = flexwing − paper (in the unit); Δ (%) "
+              "relative to the paper (not given for quantities that are themselves percentages).")
+
+
+PIECES = (
+    Piece("table1", "Table 1: natural frequencies", table1),
+    Piece("fig03", "Fig. 3: static polar and separation quantities", fig03),
+    Piece("fig04", "Fig. 4: harmonic pitch loops", fig04),
+    Piece("fig05", "Fig. 5: Mexican-hat pitch response", fig05),
+    Piece("fig06", "Fig. 6: static paths, NACA 0012", fig06),
+    Piece("fig07ab", "Fig. 7a-b: static paths, linear and nonlinear structure", fig07ab),
+    Piece("fig07d", "Fig. 7d: frequencies versus store position", fig07d),
+    Piece("fig08", "Fig. 8: deformed wing in 3-D", fig08),
+    Piece("flutter", "Flutter speeds of the four approaches", flutter),
+    Piece("fig07c", "Fig. 7c: frequencies versus speed", fig07c),
+    Piece("fig09abc", "Fig. 9a-c: root loci and growth rates", fig09abc),
+    Piece("fig09d", "Fig. 9d: incremental flutter speed versus U0", fig09d),
+    Piece("fig10", "Fig. 10: static shape and flutter mode", fig10),
+    Piece("lco", "Post-flutter limit cycles", lco),
+    Piece("summary", "The paper's numbers beside flexwing's", summary, always=True),
+)

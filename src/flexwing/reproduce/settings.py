@@ -1,0 +1,81 @@
+"""The two resolutions of ``flexwing reproduce``: the full run and the coarse ``--quick`` one.
+
+Both use the shipped cases unchanged except for what is listed here: ``elements`` (None keeps
+the case's own mesh) and the grids of speeds, store positions and prestress speeds.  Every
+field enters the run's fingerprint, so ``--resume`` never mixes pieces of different settings.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+
+
+def _grid(start: float, stop: float, step: float) -> tuple[float, ...]:
+    n = int(round((stop - start) / step)) + 1
+    return tuple(round(start + k * step, 10) for k in range(n))
+
+
+@dataclass(frozen=True)
+class Settings:
+    quick: bool
+    elements: int | None  # beam elements of every wing (None: the case's own, 20)
+    flutter_speeds: tuple[float, ...]  # m/s, the eigenvalue sweeps of every approach
+    flutter_tolerance: float  # m/s, refinement of each crossing
+    path_speeds: tuple[float, ...]  # m/s, static equilibrium paths (Figs. 6-7)
+    modal_speeds: tuple[float, ...]  # m/s, in vacuo modes about the equilibrium (Fig. 7c)
+    store_etas: tuple[float, ...]  # span fractions of the store (Fig. 7d)
+    u0_grid: tuple[float, ...]  # m/s, prestress speeds of the incremental approach (Fig. 9d)
+    n_modes: int  # modes computed for Table 1
+    section_cycles: int  # harmonic pitch cycles (Fig. 4)
+    section_steps_per_cycle: int
+    section_dt: float  # s, Mexican hat time step (Fig. 5)
+    lco_speeds: tuple[float, ...]  # m/s, bifurcation sweep (post-flutter limit cycles)
+    lco_t_end: float  # s per speed
+    lco_dt: float  # s
+
+    def fingerprint(self, extra: dict | None = None) -> str:
+        doc = {"settings": asdict(self), **(extra or {})}
+        return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+FULL = Settings(
+    quick=False,
+    elements=None,
+    flutter_speeds=_grid(1.0, 45.0, 1.0),
+    flutter_tolerance=0.01,
+    path_speeds=_grid(0.0, 40.0, 1.0),
+    modal_speeds=_grid(0.0, 40.0, 5.0),
+    store_etas=_grid(0.0, 1.0, 0.05),
+    u0_grid=_grid(5.0, 40.0, 2.5),
+    n_modes=10,
+    section_cycles=6,
+    section_steps_per_cycle=360,
+    section_dt=0.05,
+    lco_speeds=(32.0, 34.0, 36.0, 38.0, 40.0),
+    lco_t_end=4.0,
+    lco_dt=2e-3,
+)
+
+QUICK = Settings(
+    quick=True,
+    elements=8,
+    flutter_speeds=_grid(5.0, 45.0, 5.0),
+    flutter_tolerance=0.05,
+    path_speeds=_grid(0.0, 40.0, 5.0),
+    modal_speeds=_grid(0.0, 40.0, 10.0),
+    store_etas=_grid(0.0, 1.0, 0.25),
+    u0_grid=(10.0, 20.0, 30.0),
+    n_modes=10,
+    section_cycles=3,
+    section_steps_per_cycle=120,
+    section_dt=0.2,
+    lco_speeds=(34.0, 38.0),
+    lco_t_end=1.0,
+    lco_dt=4e-3,
+)
+
+
+def settings_for(quick: bool) -> Settings:
+    return QUICK if quick else FULL

@@ -1,0 +1,146 @@
+"""Tables of the reproduction: CSV files (full precision, no run metadata) and their display.
+
+A table is a list of rows (dicts with the same keys).  The CSV holds every float at full
+precision (``repr``), an empty cell where there is no value; the report and the validation
+document read the CSV back and format it with :data:`COLUMNS`, so what they show is what the
+file holds.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import tempfile
+from pathlib import Path
+
+
+def pct(ours, ref):
+    """Relative difference (%) of ``ours`` from ``ref``; None when either is missing."""
+    if ours is None or ref is None or not math.isfinite(ours) or not ref:
+        return None
+    return 100.0 * (ours - ref) / ref
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float) or hasattr(v, "dtype"):
+        v = float(v)
+        return repr(v) if math.isfinite(v) else ""
+    return str(v)
+
+
+def csv_text(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    if rows:
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(list(rows[0]))
+        for r in rows:
+            w.writerow([_cell(r.get(k)) for k in rows[0]])
+    return buf.getvalue()
+
+
+def atomic_write_text(path: Path, text: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_csv(path: Path, rows: list[dict]) -> Path:
+    return atomic_write_text(path, csv_text(rows))
+
+
+def read_csv(path: Path) -> tuple[list[str], list[dict]]:
+    """(columns, rows) with numbers as floats and empty cells as None."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        rd = csv.DictReader(fh)
+        cols = list(rd.fieldnames or [])
+        rows = [{k: _parse(v) for k, v in r.items()} for r in rd]
+    return cols, rows
+
+
+def _parse(v: str):
+    if v == "":
+        return None
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+# ---- display ----------------------------------------------------------------------------------
+#: column name -> (header, format); formats: "f3" = 3 decimals, "g4" = 4 significant digits,
+#: "+f2" = signed 2 decimals, "s" = text.  Columns not listed are shown with "g6".
+COLUMNS = {
+    "configuration": ("configuration", "s"),
+    "mode": ("mode", "s"),
+    "kind": ("kind", "s"),
+    "order": ("order", "i"),
+    "paper_model_hz": ("paper NL model (Hz)", "f3"),
+    "paper_experiment_hz": ("experiment (Hz)", "f3"),
+    "paper_percent": ("paper Δ vs exp. (%)", "+f2"),
+    "flexwing_hz": ("flexwing (Hz)", "f3"),
+    "diff_model_pct": ("Δ vs paper model (%)", "+f2"),
+    "diff_experiment_pct": ("Δ vs experiment (%)", "+f2"),
+    "flexwing_undeformed_hz": ("flexwing, undeformed (Hz)", "f3"),
+    "approach": ("approach", "s"),
+    "u0_m_s": ("U0 (m/s)", "g4"),
+    "paper_flutter_m_s": ("paper flutter (m/s)", "f1"),
+    "flexwing_flutter_m_s": ("flexwing flutter (m/s)", "f2"),
+    "diff_pct": ("Δ (%)", "+f2"),
+    "flexwing_frequency_hz": ("flutter frequency (Hz)", "f3"),
+    "flexwing_mode": ("flutter branch", "s"),
+    "flexwing_divergence_m_s": ("divergence (m/s)", "f2"),
+    "eigenvectors": ("structural coordinates", "s"),
+    "quantity": ("quantity", "s"),
+    "unit": ("unit", "s"),
+    "paper": ("paper", "g4"),
+    "flexwing": ("flexwing", "g4"),
+    "difference": ("flexwing − paper", "+g3"),
+    "source": ("source in the paper", "s"),
+    "speed_m_s": ("U (m/s)", "g4"),
+    "store_eta": ("store position η", "f2"),
+    "crossing_below_u0": ("unstable at U0", "s"),
+}
+
+
+def fmt(value, spec: str) -> str:
+    if value is None:
+        return "–"
+    if spec == "s" or isinstance(value, str):
+        return str(value)
+    v = float(value)
+    if not math.isfinite(v):
+        return "–"
+    if spec == "i":
+        return f"{int(round(v))}"
+    sign = "+" if spec.startswith("+") else ""
+    body = spec.lstrip("+")
+    kind, digits = body[0], int(body[1:] or 6)
+    return f"{v:{sign}.{digits}{'f' if kind == 'f' else 'g'}}"
+
+
+def header_and_format(column: str) -> tuple[str, str]:
+    if column in COLUMNS:
+        return COLUMNS[column]
+    return column.replace("_m_s", " (m/s)").replace("_deg", " (deg)").replace("_hz", " (Hz)").replace(
+        "_m", " (m)").replace("_", " "), "g6"
+
+
+def display_rows(columns: list[str], rows: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """(headers, formatted cells) of a table read by :func:`read_csv`."""
+    specs = [header_and_format(c) for c in columns]
+    return [h for h, _ in specs], [[fmt(r.get(c), f) for c, (_, f) in zip(columns, specs)] for r in rows]
