@@ -52,7 +52,7 @@ QUAT = ["w", "x", "y", "z"]
 FRAME = ["e1", "e2", "e3"]
 DOF = ["ux", "uy", "uz", "rx", "ry", "rz"]
 ENERGY = ["flap", "lag", "twist", "axial"]
-_STRIP_UNITS = {"alpha_deg": "deg", "cl": "1", "cd": "1", "cm": "1", "lift_per_span": "N/m"}
+_STRIP_UNITS = {"alpha_deg": "deg", "cl": "1", "cd": "1", "cm": "1", "lift_per_span": "N/m", "f_st": "1"}
 _GLOBAL_AXES = "global axes: x chordwise aft (free stream), y spanwise root to tip, z up"
 
 
