@@ -96,10 +96,12 @@ def main():
                              goal=">= 1.8x serial", note=f"speed-up {t_serial / t_run:.2f}{_same(res, serial)}"))
             rows.append(dict(benchmark="LocalCluster start", value=t_start, unit="s", goal="", note=""))
             t_tiny, res = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, client=client))
-            rows.append(dict(benchmark="per-task overhead, Dask LocalCluster", value=1e3 * _overhead(res, t_tiny, WORKERS),
-                             unit="ms", goal="", note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
+            rows.append(dict(benchmark="per-task overhead, Dask LocalCluster",
+                             value=1e3 * _overhead(res, t_tiny, WORKERS), unit="ms", goal="",
+                             note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
     else:
-        rows.append(dict(benchmark="Dask", value=float("nan"), unit="", goal="", note="not installed: pip install 'flexwing[cluster]'"))
+        rows.append(dict(benchmark="Dask", value=float("nan"), unit="", goal="",
+                         note="not installed: pip install 'flexwing[cluster]'"))
 
     real = S.has_dask
     S.has_dask = lambda: False  # the fallback without Dask

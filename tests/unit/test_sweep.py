@@ -149,7 +149,8 @@ def test_tables_csv_dataframe_and_dataset(coarse):
     xr = pytest.importorskip("xarray")
     ds = res.to_xarray()
     assert isinstance(ds, xr.Dataset) and ds["frequency_hz"].dims == ("store.0.eta", "wing.elements", "mode")
-    assert float(ds["frequency_hz"].sel({"store.0.eta": 1.0, "wing.elements": 6})[0]) == res.outputs["frequency_hz"][1, 1, 0]
+    at = ds["frequency_hz"].sel({"store.0.eta": 1.0, "wing.elements": 6})
+    assert float(at[0]) == res.outputs["frequency_hz"][1, 1, 0]
 
 
 # ---- the result folder ---------------------------------------------------------------------------

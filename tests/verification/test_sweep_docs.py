@@ -112,7 +112,8 @@ def generate(name: str, workers: int | None = 1) -> str:
     raise KeyError(name)
 
 
-BLOCK = re.compile(r"(<!-- BEGIN generated: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- END generated: (?P=name) -->)", re.S)
+BLOCK = re.compile(r"(<!-- BEGIN generated: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- END generated: (?P=name) -->)",
+                   re.S)
 
 
 def blocks(text: str) -> dict[str, str]:

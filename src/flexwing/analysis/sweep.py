@@ -29,6 +29,7 @@ import itertools
 import json
 import os
 import time
+from contextlib import closing
 from dataclasses import MISSING, asdict, dataclass, fields, replace
 from multiprocessing.context import SpawnContext, SpawnProcess
 from pathlib import Path
@@ -132,7 +133,8 @@ class Flutter:
         if len(self.speeds) < 2:
             raise InputError("--speeds", "a flutter sweep needs at least two speeds", hint="e.g. --speeds 5:45:41")
         if self.approach not in APPROACHES:
-            raise InputError("--approach", f"unknown approach {self.approach!r}", hint=f"allowed: {', '.join(APPROACHES)}")
+            raise InputError("--approach", f"unknown approach {self.approach!r}",
+                             hint=f"allowed: {', '.join(APPROACHES)}")
         if self.approach == "incremental" and self.u0 is None:
             raise InputError("--u0", "the incremental approach needs the prestress speed U0", hint="e.g. --u0 20")
 
@@ -378,10 +380,7 @@ class SweepResult:
 
     def point_values(self, flat: int) -> dict[str, Any]:
         """The varied values at the point of flat index ``flat``."""
-        if self.dims == ("point",):
-            return {k: self.coords[k][flat].item() if hasattr(self.coords[k][flat], "item") else self.coords[k][flat]
-                    for k in self.keys}
-        idx = np.unravel_index(flat, self.shape)
+        idx = [flat] * len(self.keys) if self.dims == ("point",) else np.unravel_index(flat, self.shape)
         return {k: _item(self.coords[k][i]) for k, i in builtins.zip(self.keys, idx)}
 
     def frequency_of(self, kind: str, order: int = 1) -> np.ndarray:
@@ -449,7 +448,8 @@ def _item(x):
 
 
 def _jsonable_list(a) -> list:
-    return [None if isinstance(x, float) and not np.isfinite(x) else x for x in map(_item, np.asarray(a, object).tolist())]
+    values = map(_item, np.asarray(a, object).tolist())
+    return [None if isinstance(x, float) and not np.isfinite(x) else x for x in values]
 
 
 def sweep_csv(result: SweepResult) -> str:
@@ -548,12 +548,9 @@ class _Folder:
         return time.monotonic() - self._last_table >= 1.0
 
     def write_table(self, result: SweepResult) -> None:
-        from flexwing.commands._common import jsonable
-
         self._last_table = time.monotonic()
-
         _write_atomic(self.root / "sweep.csv", sweep_csv(result))
-        _write_atomic(self.root / "sweep.json", json.dumps(jsonable(result.to_document()), indent=1) + "\n")
+        _write_atomic(self.root / "sweep.json", json.dumps(result.to_document(), indent=1, allow_nan=False) + "\n")
 
 
 def _manifest(case: Case, grid: Grid, analysis) -> dict:
@@ -671,7 +668,7 @@ def _run_dask(client, tasks: list[Task], analysis, prefix: str) -> Iterator[Poin
     the scheduler)."""
     from distributed import as_completed
 
-    futures = [client.submit(_task, i, c, analysis, label, key=f"{prefix}-{i}", pure=False) for i, c, label in tasks]
+    futures = [client.submit(_task, i, c, analysis, label, key=f"{prefix}-{i}") for i, c, label in tasks]
     try:
         for _, rec in as_completed(futures, with_results=True):
             yield rec
@@ -703,7 +700,7 @@ class _Backend:
     """Chooses where the points run and owns (starts and stops) what it starts."""
 
     def __init__(self, *, client=None, scheduler: Optional[str] = None, workers: Optional[int] = None):
-        if sum(x is not None for x in (client, scheduler)) > 1 or (workers is not None and (client or scheduler)):
+        if sum(x is not None for x in (client, scheduler, workers)) > 1:
             raise InputError("--workers", "give one of client, --scheduler or --workers")
         if workers is not None and workers < 1:
             raise InputError("--workers", f"must be >= 1, got {workers}", value=workers)
@@ -723,7 +720,7 @@ class _Backend:
 
     def run(self, tasks: list[Task], analysis, prefix: str) -> Iterator[PointRecord]:
         if not tasks:
-            return iter(())
+            return _run_serial([], analysis)
         if self.client is not None:
             if _is_dask_client(self.client):
                 return _run_dask(self.client, tasks, analysis, prefix)
@@ -847,9 +844,10 @@ def sweep(
     status = SweepProgress(grid.size, len(reused), len(records), backend.describe(len(tasks)))
     if progress is not None:
         progress(status)
-    try:
-        with backend:
-            for rec in backend.run(tasks, analysis, prefix=f"flexwing-sweep-{manifest['digest'][:16]}"):
+    prefix = f"flexwing-sweep-{manifest['digest'][:16]}"  # task keys on a Dask cluster
+    with backend, closing(backend.run(tasks, analysis, prefix)) as run:
+        try:
+            for rec in run:
                 records[rec.index] = rec
                 if folder is not None:
                     folder.save(rec)
@@ -857,7 +855,7 @@ def sweep(
                         folder.write_table(_assemble(grid, analysis, records, reused, title))
                 if progress is not None:
                     progress(replace(status, done=len(records), record=rec))
-    finally:
-        if folder is not None:
-            folder.write_table(_assemble(grid, analysis, records, reused, title))
+        finally:  # also on Ctrl-C or an error: the table of every finished point
+            if folder is not None:
+                folder.write_table(_assemble(grid, analysis, records, reused, title))
     return _assemble(grid, analysis, records, reused, title)
