@@ -47,7 +47,10 @@ import scipy.sparse.linalg as spla
 
 from flexwing.numerics import H, ColouredPattern, cs_jacobian
 from flexwing.structure.beam import BeamState
-from flexwing.structure.rotations import quat_from_rotvec, quat_mul
+from flexwing.structure.rotations import matvec, quat_from_rotvec, quat_mul, quat_to_matrix
+
+#: a correction this many times the tolerance that no longer shrinks is taken as converged
+FLOOR_FACTOR = 10.0
 
 #: above this many unknowns the iteration matrix is factorised sparse (splu), below dense (LAPACK)
 DENSE_LIMIT = 1200
@@ -262,8 +265,10 @@ class GeneralisedAlpha:
         batch = y.shape[:-1]
         xr, pr, _, _ = self.sys.root_motion(t1)
         if self.chart is not None and not node:
-            x, p = self.chart(s.x, s.p, y, xr, pr)
-            dq = np.concatenate((x[..., 1:, :] - s.x[1:], y.reshape(batch + (-1, 6))[..., 3:]), axis=-1)
+            Y = y.reshape(batch + (-1, 6))
+            psi = matvec(self._frames(s), Y[..., 3:])  # body -> spatial rotation increments
+            x, p = self.chart(s.x, s.p, np.concatenate((Y[..., :3], psi), axis=-1).reshape(y.shape), xr, pr)
+            dq = np.concatenate((x[..., 1:, :] - s.x[1:], psi), axis=-1)
             return x, p, dq
         dq = y.reshape(batch + (-1, 6))
         nn = s.x.shape[0]
@@ -296,10 +301,22 @@ class GeneralisedAlpha:
         x, p, v1, vd1, _, X1, Xd1, _ = self._unpack(s, z, h, t1, node)
         r_s, r_X, diag = self.sys.evaluate(t1, BeamState(x, p), v1, vd1, X1, Xd1, diagnostics)
         C = self.sys.damping
+        batch = z.shape[:-1]
         if C is not None:
-            batch = z.shape[:-1]
             r_s = r_s + np.einsum("ij,...j->...i", C, v1[..., 1:, :].reshape(batch + (-1,)))
+        if self.chart is not None and not node:  # nodal force and moment rows in the nodes' frames
+            r_s = self._to_body(s, r_s.reshape(batch + (-1, 2, 3))).reshape(batch + (-1,))
         return np.concatenate((r_s, r_X), axis=-1), diag
+
+    def _frames(self, s: StepState) -> np.ndarray:
+        """Nodal rotations at t_n (free nodes), the frames of the co-rotated Newton coordinates."""
+        if getattr(self, "_frames_of", None) is not s:
+            self._frames_of, self._R = s, quat_to_matrix(s.p[1:])
+        return self._R
+
+    def _to_body(self, s: StepState, v: np.ndarray) -> np.ndarray:
+        """R_n^T v for nodal vectors v (..., n_free_nodes, k, 3)."""
+        return np.einsum("nji,...nkj->...nki", self._frames(s), v)
 
     def _jacobian(self, s: StepState, z: np.ndarray, h: float) -> _Tangent:
         t1 = s.t + h
@@ -326,6 +343,8 @@ class GeneralisedAlpha:
                 J = (J + sp.block_diag((sp.csc_matrix(Cs), sp.csc_matrix((self.nX, self.nX))))).tocsc()
         if T is not None:
             J[:, : self.nf] = J[:, : self.nf] @ T
+            J[: self.nf] = np.einsum("nji,nkjc->nkic", self._frames(s),
+                                     J[: self.nf].reshape(-1, 2, 3, self.n)).reshape(self.nf, self.n)
         self.stats.tangents += 1
         return _Tangent(J, h, T)
 
@@ -335,7 +354,9 @@ class GeneralisedAlpha:
         dq = h * s.v[1:] + 0.5 * h * h * s.a[1:]
         y = dq.reshape(-1)
         if self.chart is not None:
-            y = self.sys.chart_coordinates(s.x, s.p, dq)
+            Y = self.sys.chart_coordinates(s.x, s.p, dq).reshape(-1, 6)
+            Y[:, 3:] = self._to_body(s, Y[:, None, 3:])[:, 0]
+            y = Y.reshape(-1)
         X1 = s.X + h * s.b
         return np.concatenate((y, X1.reshape(-1)))
 
@@ -369,10 +390,12 @@ class GeneralisedAlpha:
             z = z + dz
             self.stats.iterations += 1
             tries += 1
-            if e <= o.tolerance:
+            slow = e_prev is not None and e > 0.5 * e_prev
+            # converged; or stalled just above the tolerance: the round-off floor of the stiff
+            # axial and shear forces (about 1e-9 of the span for a nearly inextensible beam)
+            if e <= o.tolerance or (slow and e <= FLOOR_FACTOR * o.tolerance):
                 self.stats.substeps += 1
                 return self._accept(s, z, h), diag, it
-            slow = e_prev is not None and e > 0.5 * e_prev
             e_prev = e
             if not o.reuse_tangent:
                 self.tangent = self._jacobian(s, z, h)

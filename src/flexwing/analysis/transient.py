@@ -53,7 +53,7 @@ from flexwing.structure.mesh import BeamModel, build_beam
 from flexwing.structure.rotations import cross, matvec, quat_from_rotvec, quat_mul, quat_to_matrix
 
 __all__ = ["simulate", "TimeHistory", "InitialCondition", "AeroelasticDynamics", "section_twists",
-           "mechanical_energy", "IntegratorOptions"]
+           "mechanical_energy", "strain_consistent", "IntegratorOptions"]
 
 RECORD_FIELDS = ("t", "x", "p", "v", "X", "cl", "cd", "cm", "alpha", "root_load", "iterations")
 
@@ -310,6 +310,28 @@ class TimeHistory:
         }
 
 
+def strain_consistent(beam: BeamModel, state: BeamState, delta: np.ndarray) -> BeamState:
+    """``state`` moved by a small nodal perturbation ``delta`` (n_node, 6) = [dx, spin].
+
+    Rotations turn by exp(spin); positions are rebuilt from the root with the element strains
+    changed only to first order in ``delta``.  ``state.updated(delta)`` would add O(|spin|^2)
+    stretch and shear, which the nearly rigid axial and shear springs turn into large forces
+    (an eigenvector of amplitude 1e-4 rad then starts with axial accelerations of 1e4 m/s^2).
+    """
+    from flexwing.numerics import H
+    from flexwing.structure.beam import E2, kinematics
+
+    delta = np.asarray(delta, float)
+    G = kinematics(beam, state).Gamma + kinematics(beam, state.perturbed(1j * H * delta)).Gamma.imag / H
+    p = quat_mul(quat_from_rotvec(delta[:, 3:]), state.p)
+    p /= np.linalg.norm(p, axis=1)[:, None]
+    Lm = kinematics(beam, BeamState(state.x, p)).Lambda_m
+    x = np.empty_like(state.x)
+    x[0] = state.x[0] + delta[0, :3]
+    x[1:] = x[0] + np.cumsum(beam.L0[:, None] * matvec(Lm, G + E2), axis=0)
+    return BeamState(x, p)
+
+
 @dataclass(frozen=True, eq=False)
 class InitialCondition:
     """A user-given start: state, nodal velocities (n_node, 6) and lag states (n_elem, n_s).
@@ -375,7 +397,12 @@ def _structural_matrices(case, beam, state, gravity):
 
 
 def _modes(beam, state, K, M, n=12):
+    """Lowest natural modes of (K, M): (frequencies Hz, shapes (n_node, 6), kinds).  Each shape is
+    scaled so that its largest generalised displacement, max(|translation|, span x |rotation|),
+    is 1 (a twist mode has next to no translation)."""
     from flexwing.analysis.modal import label_modes
+
+    span = float(np.ptp(beam.X0, axis=0).max()) or 1.0
 
     n = min(n, K.shape[0])
     w2, V = sla.eigh(0.5 * (K + K.T), M, subset_by_index=[0, n - 1])
@@ -383,7 +410,7 @@ def _modes(beam, state, K, M, n=12):
     for j in range(V.shape[1]):
         phi = np.zeros((beam.n_node, 6))
         phi[1:] = V[:, j].reshape(-1, 6)
-        scale = np.abs(phi[:, :3]).max() or np.abs(phi).max()
+        scale = max(np.abs(phi[:, :3]).max(), span * np.abs(phi[:, 3:]).max())
         shapes.append(phi / scale)
     kinds, _, _ = label_modes(None, shapes, beam, state)
     return np.sqrt(np.maximum(w2, 0)) / (2 * np.pi), shapes, kinds
@@ -449,7 +476,13 @@ def _perturb(perturbations, beam, state, K, M, *, about, case, aero_loads, gravi
             if pt.mode > len(shapes):
                 raise InputError("perturbation", f"mode {pt.mode} is beyond the {len(shapes)} computed")
             j, target = pt.mode - 1, abs(pt.amplitude)
-            measure = lambda s: float(np.linalg.norm(s.x - x0, axis=1).max())  # noqa: E731
+            span = case.wing.span
+
+            def measure(s, x0=x0, p0=state.p):
+                from flexwing.structure.rotations import quat_conj, rotvec_from_quat
+
+                rot = rotvec_from_quat(quat_mul(s.p, quat_conj(p0)))
+                return float(max(np.linalg.norm(s.x - x0, axis=1).max(), span * np.linalg.norm(rot, axis=1).max()))
         phi = shapes[j]
         F = np.zeros((beam.n_node, 6))
         F[1:] = (M @ phi[1:].reshape(-1)).reshape(-1, 6) * (2 * np.pi * freqs[j]) ** 2
