@@ -142,3 +142,14 @@ def test_flutter_output_files_are_deterministic(capsys, tmp_path):
         outs.append({p.name: p.read_bytes() for p in sorted(d.iterdir())})
     assert outs[0].keys() == outs[1].keys() and len(outs[0]) >= 2
     assert outs[0] == outs[1]
+
+
+def test_flutter_speed_versus_u0_json(capsys):
+    code, out, _ = run(capsys, "flutter", "patil", "--approach", "incremental", "--u0", "0,10",
+                       "--speeds", "20:40:6", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    assert [r["u0"] for r in doc["u0_sweep"]] == [0.0, 10.0]
+    # no gravity and no root angle: the prestress is nil, so U0 changes nothing
+    fs = [r["flutter_speed"] for r in doc["u0_sweep"]]
+    assert fs[0] == pytest.approx(fs[1], abs=0.02) and fs[0] == pytest.approx(32.21, rel=0.02)
