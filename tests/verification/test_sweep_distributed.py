@@ -31,7 +31,10 @@ from flexwing.analysis.sweep import Modes, sweep
 from flexwing.cli import main
 from flexwing.io.case_file import case_to_toml, load_case, set_case_value
 
-distributed = pytest.importorskip("distributed")
+
+@pytest.fixture(scope="module")
+def distributed():
+    return pytest.importorskip("distributed")
 
 VARY = {"store.0.eta": [0.25, 0.5, 0.625, 0.75, 0.875, 1.0], "store.0.mass": [0.02, 0.0417]}
 
@@ -78,7 +81,7 @@ def stop(procs) -> None:
 
 
 @pytest.fixture(scope="module")
-def cluster():
+def cluster(distributed):
     """A Dask scheduler and two workers, each its own process, on 127.0.0.1."""
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
@@ -94,7 +97,7 @@ def cluster():
         stop(procs[::-1])
 
 
-def test_local_cluster_of_two_workers_equals_the_serial_loop(case, serial):
+def test_local_cluster_of_two_workers_equals_the_serial_loop(case, serial, distributed):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as lc, distributed.Client(lc) as client:
         res = sweep(case, VARY, Modes(n=4), client=client)
@@ -119,7 +122,7 @@ def test_command_through_a_scheduler_equals_the_serial_loop(case, serial, cluste
     np.testing.assert_array_equal(got, serial)
 
 
-def test_a_worker_killed_mid_sweep_has_its_tasks_run_again(case, serial, cluster):
+def test_a_worker_killed_mid_sweep_has_its_tasks_run_again(case, serial, cluster, distributed):
     address, _ = cluster
     victim = start_worker(address, "victim")
     try:
@@ -190,3 +193,22 @@ def test_interrupted_sweep_resumes_without_recomputing_finished_points(tmp_path,
     for eta in np.linspace(0.2, 1.0, 40)[[0, 13, 39]]:
         f1.append(solve_modes(set_case_value(case, "store.0.eta", float(eta)), n=3).modes[0].frequency_hz)
     assert [doc["points"][i]["f1_hz"] for i in (0, 13, 39)] == f1
+
+
+def test_ctrl_c_on_the_process_pool_keeps_the_finished_points(case, serial, tmp_path, monkeypatch):
+    monkeypatch.setattr(sweep_module, "has_dask", lambda: False)
+    out = tmp_path / "sweep"
+
+    def interrupt(status):
+        if status.done == 3:
+            raise KeyboardInterrupt
+
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        sweep(case, VARY, Modes(n=4), workers=2, out=out, progress=interrupt)
+    assert time.monotonic() - t0 < 30
+    kept = sorted(int(p.stem) for p in (out / "points").glob("*.json"))
+    assert len(kept) == 3 and len((out / "sweep.csv").read_text().splitlines()) == 4
+    res = sweep(case, VARY, Modes(n=4), workers=2, out=out, resume=True)
+    assert np.flatnonzero(res.reused.ravel()).tolist() == kept
+    np.testing.assert_array_equal(res.outputs["frequency_hz"], serial)
