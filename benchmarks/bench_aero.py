@@ -28,25 +28,17 @@ from flexwing.aero.polar import load_polar  # noqa: E402
 from flexwing.analysis.section import HarmonicPitch, run_section  # noqa: E402
 
 
-def best_of(fn, *, repeat=7, min_time=0.2):
-    """Best time per call (s) over ``repeat`` batches lasting at least ``min_time`` each."""
+def timings(fn, *, min_calls=50, min_time=0.5):
+    """(minimum, median) time per call (s) over single calls; the minimum is the figure least
+    disturbed by other processes (as timeit recommends), the median shows the spread."""
     fn()
-    n = 1
-    while True:
+    out = []
+    t_end = time.perf_counter() + min_time
+    while len(out) < min_calls or time.perf_counter() < t_end:
         t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        dt = time.perf_counter() - t0
-        if dt >= min_time:
-            break
-        n *= 2
-    best = dt / n
-    for _ in range(repeat - 1):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        best = min(best, (time.perf_counter() - t0) / n)
-    return best
+        fn()
+        out.append(time.perf_counter() - t0)
+    return min(out), float(np.median(out))
 
 
 def kernel_rate(n_strips):
@@ -61,24 +53,27 @@ def kernel_rate(n_strips):
         model.state_derivative(x, inp)
         model.coefficients(x, inp)
 
-    t = best_of(step)
-    return n_strips / t, t
+    t, t_med = timings(step)
+    return n_strips / t, t, t_med
 
 
 def main():
     rows = []
     for n in (1, 100, 10_000):
-        rate, t = kernel_rate(n)
+        rate, t, t_med = kernel_rate(n)
         goal = ">= 5e6 /s" if n == 10_000 else ""
-        rows.append((f"riso kernel, {n} strips", f"{rate:.3g} strip-steps/s", f"{t * 1e6:.1f} us/step", goal))
+        rows.append((f"riso kernel, {n} strips", f"{rate:.3g} strip-steps/s",
+                     f"{t * 1e6:.1f} us/step (median {t_med * 1e6:.1f})", goal))
     load_polar("naca6315")  # cached polar, as in a run of many sections
     motion = HarmonicPitch(12.0, 4.0, 0.1, cycles=6)
-    t_loop = best_of(lambda: run_section("naca6315", motion, model="riso"), repeat=5)
+    t_loop, t_loop_med = timings(lambda: run_section("naca6315", motion, model="riso"))
     n_steps = 6 * 360
-    rows.append(("Fig. 4 loop, 6 cycles x 360 steps", f"{t_loop * 1e3:.2f} ms", "", "< 50 ms"))
+    rows.append(("Fig. 4 loop, 6 cycles x 360 steps", f"{t_loop * 1e3:.2f} ms", f"(median {t_loop_med * 1e3:.2f})",
+                 "< 50 ms"))
     rows.append(("single section, per step (filter cascade)", f"{t_loop / n_steps * 1e6:.2f} us", "", "<= 6 us"))
-    _, t1 = kernel_rate(1)
-    rows.append(("single section, per step (kernel, 1 strip)", f"{t1 * 1e6:.1f} us", "", "(numpy call overhead)"))
+    _, t1, t1_med = kernel_rate(1)
+    rows.append(("single section, per step (kernel, 1 strip)", f"{t1 * 1e6:.1f} us", f"(median {t1_med * 1e6:.1f})",
+                 "(numpy call overhead)"))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     head = ("case", "measured", "", "goal")
     print("  ".join(h.ljust(w) for h, w in zip(head, widths)))
