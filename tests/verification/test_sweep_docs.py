@@ -159,8 +159,17 @@ def test_fig7d_store_outboard_lowers_flap_lag_and_twist_frequencies(doc_blocks):
 
 
 def test_flutter_map_corner_is_physical(doc_blocks):
+    import os
+    import subprocess
+
+    from flexwing.analysis.sweep import SINGLE_THREADED
+
     assert "```python\n" + shown(FLUTTER_SCRIPT, **FLUTTER_GRID) in doc_blocks["flutter-map"], STALE
-    out = run_script(FLUTTER_SCRIPT, WORKERS=1, ETAS=[1.0], MASSES=[0.0417])
+    # in a process of its own with one BLAS thread, as a sweep's workers have it (in a busy
+    # process with several BLAS threads these small eigenproblems can take ten times as long)
+    script = shown(FLUTTER_SCRIPT, ETAS=[1.0], MASSES=[0.0417])
+    out = subprocess.run([sys.executable, "-c", script], env={**os.environ, **SINGLE_THREADED}, check=True,
+                         capture_output=True, text=True, timeout=300).stdout
     m = re.search(r"\| 1 \| (\S+) m/s, (\S+) Hz (\w+) \|", out)
     assert m, out
     speed, freq, kind = float(m[1]), float(m[2]), m[3]
