@@ -9,10 +9,13 @@ midpoint frame ``Lambda_m`` (e1 chordwise aft, e2 spanwise, e3 up).  Symbols
 - ``u_c, u_n`` components of ``V_air - v_P`` along e1 and e3 (the spanwise one is dropped)
 - ``alpha_34`` angle of the relative wind at the three-quarter chord (plunge and
               pitch-rate downwash included); ``U_r`` its in-plane speed; ``T_u = b / U_r``
-- ``theta_geo`` angle of the air velocity alone to the chord (the geometric angle)
 - ``theta_dot`` pitch rate ``omega . e2``
 
-Lift is normal and drag parallel to the relative wind at the three-quarter chord;
+Lift is normal and drag parallel to the relative wind at the three-quarter chord.  The
+model's drag tilt ``(theta_geo - alpha_E) CL`` turns the force from the effective-flow
+direction into the direction the loads are resolved in, so ``theta_geo`` is the angle of
+that same relative wind (``alpha_34``); with the plunge velocity in it, a plunging section
+gets its Knoller-Betz thrust.
 the loads act at the aerodynamic centre, ``q c (CL l + CD d)`` per unit span and
 ``q c^2 CM e2``, and are reduced to the elastic centre and split equally between
 the element's two nodes.  Everything is complex-safe, so the load tangent is
@@ -94,7 +97,7 @@ class StripTheory:
         u_n = dot(V_rel, e3)
         U_r = np.sqrt(u_c * u_c + u_n * u_n)
         alpha_34 = np.arctan2(u_n.real, u_c.real) + _arctan2_imag(u_n, u_c)
-        theta_geo = np.arctan2(dot(V_air, e3).real, dot(V_air, e1).real) + _arctan2_imag(dot(V_air, e3), dot(V_air, e1))
+        theta_geo = alpha_34  # the loads are resolved in the relative wind at the 3/4 chord
         d = (u_c[..., None] * e1 + u_n[..., None] * e3) / U_r[..., None]
         l = cross(d, e2)
         b = np.broadcast_to(self.b, U_r.shape)
