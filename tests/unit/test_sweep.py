@@ -230,6 +230,8 @@ def test_command_exit_codes(capsys):
     assert main(base + ["--vary", "store.0.mass=0,1", "--analysis", "static"]) == 2
     assert main(base + ["--analysis", "modes", "--resume"]) == 2
     assert main(base + ["--analysis", "modes", "--workers", "0"]) == 2
+    assert main(base + ["--analysis", "modes", "--speed", "20"]) == 2  # not silently ignored
+    assert "not an option of a modes sweep" in capsys.readouterr().err
 
 
 def test_simulate_runs_or_says_it_is_not_available(capsys):

@@ -9,10 +9,10 @@ docs/sweeps.md are written by this module; regenerate them with
   the Tang & Dowell wing versus the position of its store at U = 0, by ``flexwing sweep``, and
   their ratio to the wing without the store, by ``flexwing.sweep``.  Checked exactly (the
   command's own output), and against the seed's Table 1 where the store is at the tip.
-- ``flutter-map``: flutter speed over store position x store mass.  The flutter model is still
-  being validated, so the test re-runs a corner of the map and checks it is physical (inside the
-  speed range, a torsion-dominated mode at a frequency between the first flap and twist modes)
-  rather than pinning the numbers.
+- ``flutter-map``: flutter speed over store position x store mass (linear approach).  The
+  flutter model is still being validated, so the test re-runs four points of the map and checks
+  what the doc says of them (torsion flutter, the tip store the most critical, a heavier store
+  inboard raising the speed) rather than pinning the numbers.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ from flexwing.io.case_file import set_case_value
 
 case = set_case_value(flexwing.load_case("tang_dowell_store"), "wing.elements", 10)
 vary = {"store.0.eta": ETAS, "store.0.mass": MASSES}
-res = flexwing.sweep(case, vary, Flutter(speeds=np.linspace(5, 60, 23), approach="nonlinear"), workers=WORKERS)
+res = flexwing.sweep(case, vary, Flutter(speeds=np.linspace(5, 60, 23), approach="linear"), workers=WORKERS)
 U, f, kind = (res.outputs[k] for k in ("flutter_speed", "flutter_frequency_hz", "flutter_mode"))
 print("| store eta | " + " | ".join(f"{m:g} kg" for m in res.coords["store.0.mass"]) + " |")
 print("|---:|" + "---:|" * len(res.coords["store.0.mass"]))
@@ -167,15 +167,18 @@ def test_flutter_map_corner_is_physical(doc_blocks):
     assert "```python\n" + shown(FLUTTER_SCRIPT, **FLUTTER_GRID) in doc_blocks["flutter-map"], STALE
     # in a process of its own with one BLAS thread, as a sweep's workers have it (in a busy
     # process with several BLAS threads these small eigenproblems can take ten times as long)
-    script = shown(FLUTTER_SCRIPT, ETAS=[1.0], MASSES=[0.0417])
+    script = shown(FLUTTER_SCRIPT, ETAS=[0.75, 1.0], MASSES=[0.02, 0.06])
     out = subprocess.run([sys.executable, "-c", script], env={**os.environ, **SINGLE_THREADED}, check=True,
                          capture_output=True, text=True, timeout=300).stdout
-    m = re.search(r"\| 1 \| (\S+) m/s, (\S+) Hz (\w+) \|", out)
-    assert m, out
-    speed, freq, kind = float(m[1]), float(m[2]), m[3]
-    assert 5 < speed < 60  # seed: 32.5 (linear) to 40.1 m/s (nonlinear equilibrium)
-    assert 2.3 < freq < 23.8 and kind == "twist"  # the twist mode, its frequency pulled down towards flap
-    assert "0 of 1 points failed" in out
+    cells = re.findall(r"(\S+) m/s, (\S+) Hz (\w+)", out)
+    assert len(cells) == 4 and "0 of 4 points failed" in out, out
+    (u_in_light, _, _), (u_in_heavy, _, _), (u_tip_light, f_tip, _), (u_tip_heavy, _, _) = cells
+    assert {kind for _, _, kind in cells} == {"twist"}
+    # the experiment's wing, store at the tip: seed 32.5 m/s by the linear approach; the twist
+    # mode's frequency (23.8 Hz at rest) pulled down towards the flap modes
+    assert 20 < float(u_tip_light) < 40 and 20 < float(u_tip_heavy) < 40 and 2.3 < float(f_tip) < 23.8
+    assert float(u_tip_light) < float(u_in_light) and float(u_tip_heavy) < float(u_in_heavy)
+    assert float(u_in_light) < float(u_in_heavy)  # inboard, a heavier store raises the flutter speed
 
 
 if __name__ == "__main__":

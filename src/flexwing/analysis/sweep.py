@@ -214,19 +214,30 @@ def _require(name: str) -> None:
                          hint="sweep modes, static or flutter instead")
 
 
+_OPTION = {"n_modes": "--modes", "perturbation": "--perturb"}  # command-line names that differ
+
+
+def _option(field_name: str) -> str:
+    return _OPTION.get(field_name, "--" + field_name.replace("_", "-"))
+
+
 def analysis_named(name: str, **options):
-    """The analysis for a command-line name (``modes``, ``static``, ``flutter``, ``simulate``)."""
+    """The analysis for a command-line name (``modes``, ``static``, ``flutter``, ``simulate``)
+    with the given options (the others keep their defaults)."""
     if name not in ANALYSES:
         raise InputError("--analysis", f"unknown analysis {name!r}", value=name, hint=f"allowed: {', '.join(ANALYSES)}")
     _require(name)
     cls = ANALYSES[name]
     known = {f.name for f in fields(cls)}
-    try:
-        return cls(**{k: v for k, v in options.items() if k in known and v is not None})
-    except TypeError as exc:
-        missing = ["--" + f.name.replace("_", "-") for f in fields(cls)
-                   if f.default is MISSING and options.get(f.name) is None]
-        raise InputError("--analysis", f"{name} needs {', '.join(missing)}") from exc
+    for k in options:
+        if k not in known:
+            hint = ("vary flight.speed to take the modes about the equilibrium at each speed"
+                    if name == "modes" and k == "speed" else None)
+            raise InputError(_option(k), f"is not an option of a {name} sweep", hint=hint)
+    missing = [_option(f.name) for f in fields(cls) if f.default is MISSING and f.name not in options]
+    if missing:
+        raise InputError(missing[0], f"a {name} sweep needs {', '.join(missing)}")
+    return cls(**options)
 
 
 def _describe(analysis) -> dict:

@@ -24,17 +24,17 @@ def register(sub) -> None:
     p.add_argument("--zip", action="store_true", help="pair the --vary lists (same lengths) instead of a full grid")
     p.add_argument("--analysis", required=True, choices=ANALYSES, help="what to compute at each point")
     a = p.add_argument_group("analysis options")
-    a.add_argument("--n", type=int, default=6, help="modes: number of modes (default 6)")
+    a.add_argument("--n", type=int, help="modes: number of modes (default 6)")
     a.add_argument("--undeformed", action="store_true", help="modes: about the undeformed wing")
     a.add_argument("--speed", type=float,
                    help="static: airspeed (m/s; default each case's flight.speed); simulate: airspeed")
     a.add_argument("--linear-structure", action="store_true", help="static: small-displacement structure")
     a.add_argument("--speeds", help="flutter: speed sweep start:stop:count (m/s)")
-    a.add_argument("--approach", default="nonlinear", choices=["linear", "self-weight", "nonlinear", "incremental"],
+    a.add_argument("--approach", choices=["linear", "self-weight", "nonlinear", "incremental"],
                    help="flutter: prestress of the linearisation (default nonlinear)")
     a.add_argument("--u0", type=float, help="flutter: prestress speed (m/s) of the incremental approach")
-    a.add_argument("--modes", type=int, default=8, help="flutter: number of modes to track (default 8)")
-    a.add_argument("--tolerance", type=float, default=0.01, help="flutter: speed tolerance (m/s, default 0.01)")
+    a.add_argument("--modes", type=int, help="flutter: number of modes to track (default 8)")
+    a.add_argument("--tolerance", type=float, help="flutter: speed tolerance (m/s, default 0.01)")
     a.add_argument("--t-end", type=float, help="simulate: duration (s)")
     a.add_argument("--dt", type=float, help="simulate: time step (s)")
     a.add_argument("--perturb", action="append", metavar="KIND=VALUE",
@@ -74,19 +74,17 @@ def parse_vary(items: list[str]) -> dict[str, list]:
 def analysis_from_args(args):
     from flexwing.analysis.sweep import analysis_named
 
-    options = {"n": args.n, "undeformed": args.undeformed, "speed": args.speed,
-               "linear_structure": args.linear_structure, "approach": args.approach, "u0": args.u0,
+    options = {"n": args.n, "undeformed": args.undeformed or None, "speed": args.speed,
+               "linear_structure": args.linear_structure or None, "approach": args.approach, "u0": args.u0,
                "n_modes": args.modes, "tolerance": args.tolerance, "t_end": args.t_end, "dt": args.dt,
                "perturbation": args.perturb}
-    if args.analysis == "flutter":
-        if not args.speeds:
-            raise InputError("--speeds", "a flutter sweep needs the speeds", hint="e.g. --speeds 5:45:41")
-        if args.tolerance <= 0:
-            raise InputError("--tolerance", f"must be > 0, got {args.tolerance}", value=args.tolerance)
+    if args.speeds:
         options["speeds"] = parse_range(args.speeds, "--speeds", minimum=0.0).tolist()
+    if args.tolerance is not None and args.tolerance <= 0:
+        raise InputError("--tolerance", f"must be > 0, got {args.tolerance}", value=args.tolerance)
     if args.speed is not None and args.speed < 0:
         raise InputError("--speed", f"must be >= 0, got {args.speed}", value=args.speed)
-    return analysis_named(args.analysis, **options)
+    return analysis_named(args.analysis, **{k: v for k, v in options.items() if v is not None})
 
 
 def run_sweep(args) -> int:
@@ -102,7 +100,7 @@ def run_sweep(args) -> int:
             if status.record is None:  # the start
                 if not args.json:
                     earlier = f", {status.reused} done earlier" if status.reused else ""
-                    print(f"sweep: {status.total} points{earlier}, {status.to_compute} to compute {status.where}",
+                    print(f"sweep: {_points(status.total)}{earlier}, {status.to_compute} to compute {status.where}",
                           file=sys.stderr)
                 advance.append(stack.enter_context(progress(status.to_compute, f"{analysis.name} sweep",
                                                             enabled=not args.json)))
@@ -114,7 +112,7 @@ def run_sweep(args) -> int:
     if args.json:
         print_json(result.to_document())
     else:
-        title = f"{case.title or args.case}: {analysis.name} sweep, {result.size} points"
+        title = f"{case.title or args.case}: {analysis.name} sweep, {_points(result.size)}"
         if result.reused.any():
             title += f" ({int(result.reused.sum())} from the earlier run)"
         print_table(*table(result), title=title)
@@ -124,9 +122,13 @@ def run_sweep(args) -> int:
         bad = np.flatnonzero(result.failed.ravel())
         first = result.point_values(int(bad[0]))
         where = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in first.items())
-        raise ConvergenceError(f"{bad.size} of {result.size} points failed (first at {where}: "
+        raise ConvergenceError(f"{bad.size} of {_points(result.size)} failed (first at {where}: "
                                f"{result.messages.ravel()[bad[0]]}); the other points were reported")
     return 0
+
+
+def _points(n: int) -> str:
+    return f"{n} point" + ("" if n == 1 else "s")
 
 
 def table(result) -> tuple[list[str], list[list]]:
