@@ -168,6 +168,7 @@ class StepState:
     X: np.ndarray  # (n_elem, n_s) lag states
     Xdot: np.ndarray  # (n_elem, n_s)
     b: np.ndarray  # (n_elem, n_s) pseudo-derivatives of the lag states
+    chart: np.ndarray | None = None  # the chart's own memory of the configuration (beam: element strains)
 
     FIELDS = ("x", "p", "v", "vdot", "a", "X", "Xdot", "b")
 
@@ -178,11 +179,14 @@ class StepState:
     def arrays(self) -> dict[str, np.ndarray]:
         out = {k: getattr(self, k) for k in self.FIELDS}
         out["t"] = np.array(self.t)
+        if self.chart is not None:
+            out["chart"] = self.chart
         return out
 
     @staticmethod
     def from_arrays(d) -> "StepState":
-        return StepState(t=float(d["t"]), **{k: np.array(d[k]) for k in StepState.FIELDS})
+        return StepState(t=float(d["t"]), chart=np.array(d["chart"]) if "chart" in d else None,
+                         **{k: np.array(d[k]) for k in StepState.FIELDS})
 
 
 class DynamicSystem(Protocol):
@@ -354,7 +358,7 @@ class GeneralisedAlpha:
         dq = h * s.v[1:] + 0.5 * h * h * s.a[1:]
         y = dq.reshape(-1)
         if self.chart is not None:
-            Y = self.sys.chart_coordinates(s.x, s.p, dq).reshape(-1, 6)
+            Y = self.sys.chart_coordinates(s.x, s.p, dq, s.chart).reshape(-1, 6)
             Y[:, 3:] = self._to_body(s, Y[:, None, 3:])[:, 0]
             y = Y.reshape(-1)
         X1 = s.X + h * s.b
@@ -390,10 +394,14 @@ class GeneralisedAlpha:
             z = z + dz
             self.stats.iterations += 1
             tries += 1
-            slow = e_prev is not None and e > 0.5 * e_prev
-            # converged; or stalled just above the tolerance: the round-off floor of the stiff
-            # axial and shear forces (about 1e-9 of the span for a nearly inextensible beam)
-            if e <= o.tolerance or (slow and e <= FLOOR_FACTOR * o.tolerance):
+            rate = e / e_prev if e_prev is not None and e_prev > 0 else None
+            slow = rate is not None and rate > 0.5
+            # converged: the correction, or the error left after it, rate/(1 - rate) e for a
+            # linearly converging (modified) Newton, is below the tolerance; or the iteration
+            # stalled just above it, at the round-off floor of the stiff axial and shear forces
+            # (about 1e-9 of the span for a nearly inextensible beam)
+            if (e <= o.tolerance or (rate is not None and rate < 0.5 and rate / (1.0 - rate) * e <= o.tolerance)
+                    or (slow and e <= FLOOR_FACTOR * o.tolerance)):
                 self.stats.substeps += 1
                 return self._accept(s, z, h), diag, it
             e_prev = e
@@ -410,7 +418,10 @@ class GeneralisedAlpha:
         x, p, v1, vd1, a1, X1, Xd1, b1 = self._unpack(s, z, h, s.t + h)
         p = p / np.linalg.norm(p, axis=1)[:, None]
         self.stale = True
-        return StepState(s.t + h, x, p, v1, vd1, a1, X1, Xd1, b1)
+        memory = None
+        if self.chart is not None:
+            memory = self.sys.chart_memory(z[: self.nf])
+        return StepState(s.t + h, x, p, v1, vd1, a1, X1, Xd1, b1, memory)
 
     def advance(self, s: StepState, h: float, t_target: float | None = None, _depth: int = 0):
         """One nominal step of size h (split into halves as needed). Returns (state, diag, iterations)."""

@@ -1,9 +1,9 @@
 """Limit cycles: detection in a time history, damped-oscillation fits, bifurcation sweeps.
 
 **Detection** (:func:`detect_limit_cycle`) looks at the end of a record (the last ``window``
-fraction): cycles are cut at the up-crossings of the tip flap displacement through its mean;
-per cycle the amplitude is (max - min)/2 of the flap displacement and of the twist, the period
-the crossing interval.  A straight-line fit of log(amplitude) against time gives the envelope
+fraction): cycles are cut at the up-crossings through its mean of the signal that moves most
+(tip flap displacement over the span, or tip twist in rad); per cycle the amplitude is
+(max - min)/2 of the flap displacement and of the twist, the period the crossing interval.  A straight-line fit of log(amplitude) against time gives the envelope
 rate sigma (1/s).  The response is a **limit cycle** when the amplitude is above the noise floor
 and changes by less than ``tolerance`` (relative) across the window; it is **periodic** when,
 in addition, periods and amplitudes vary from cycle to cycle by less than ``tolerance``.
@@ -80,33 +80,38 @@ def detect_limit_cycle(t, flap, twist_deg=None, *, span: float = 1.0, window: fl
     keep = t >= t[0] + (1.0 - window) * (t[-1] - t[0])
     t, y, tw = t[keep], y[keep], tw[keep]
     floor_abs = floor * span
-    if 0.5 * (y.max() - y.min()) < floor_abs:
-        return LimitCycle(False, False, "steady", 0.5 * (y.max() - y.min()), 0.5 * (tw.max() - tw.min()), nan, 0.0,
-                          0, float(y.mean()))
-    mean = y.mean()
-    cr = _up_crossings(t, y - mean)
+    half_flap, half_twist = 0.5 * np.ptp(y), 0.5 * np.ptp(tw)
+    # cut cycles on the signal that moves most: flap over the span or twist in rad
+    flap_leads = half_flap / span >= math.radians(half_twist)
+    lead = y if flap_leads else tw
+    if max(half_flap / span, math.radians(half_twist)) < floor:
+        return LimitCycle(False, False, "steady", half_flap, half_twist, nan, 0.0, 0, float(y.mean()))
+    mean = lead.mean()
+    cr = _up_crossings(t, lead - mean)
     if cr.size >= 2:  # the mean over whole cycles, then the crossings again
         sel = (t >= cr[0]) & (t <= cr[-1])
-        mean = y[sel].mean()
-        cr = _up_crossings(t, y - mean)
+        mean = lead[sel].mean()
+        cr = _up_crossings(t, lead - mean)
     n = cr.size - 1
     if n < min_cycles:
-        return LimitCycle(False, False, "too-short", 0.5 * (y.max() - y.min()), 0.5 * (tw.max() - tw.min()), nan, nan,
-                          max(n, 0), float(mean))
+        return LimitCycle(False, False, "too-short", half_flap, half_twist, nan, nan, max(n, 0), float(y.mean()))
     amp, amp_tw, mid = np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
         sel = (t >= cr[k]) & (t <= cr[k + 1])
         amp[k] = 0.5 * (y[sel].max() - y[sel].min())
         amp_tw[k] = 0.5 * (tw[sel].max() - tw[sel].min())
         mid[k] = 0.5 * (cr[k] + cr[k + 1])
+    amp_lead = amp if flap_leads else amp_tw
+    floor_lead = floor_abs if flap_leads else math.degrees(floor)
     periods = np.diff(cr)
     T = periods.mean()
-    la = np.log(np.maximum(amp, 1e-300))
+    la = np.log(np.maximum(amp_lead, 1e-300))
     sigma = float(np.polyfit(mid, la, 1)[0]) if n >= 2 else 0.0
     span_t = mid[-1] - mid[0]
     change = abs(math.expm1(sigma * span_t))  # relative amplitude change across the window
-    spread = amp.std() / amp.mean()
-    settled = change < tolerance and amp.mean() > floor_abs
+    spread = amp_lead.std() / amp_lead.mean()
+    settled = change < tolerance and amp_lead.mean() > floor_lead
+    mean = float(y[(t >= cr[0]) & (t <= cr[-1])].mean())
     periodic = settled and periods.std() / T < tolerance and spread < tolerance
     if settled:
         state = "limit-cycle"

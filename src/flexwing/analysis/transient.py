@@ -138,12 +138,18 @@ class AeroelasticDynamics:
         x[..., 1:, :] = x_root + np.cumsum(dx, axis=-2)
         return x, p
 
-    def chart_coordinates(self, x_n, p_n, dq):
-        """y for nodal rotation increments dq[:, 3:] with the element strains of (x_n, p_n)."""
+    def chart_coordinates(self, x_n, p_n, dq, memory=None):
+        """y for nodal rotation increments dq[:, 3:] with the element strains of (x_n, p_n)
+        (``memory``: those strains, kept from the step that made the state)."""
         from flexwing.structure.beam import kinematics
 
-        G = kinematics(self.beam, BeamState(x_n, p_n)).Gamma
+        G = kinematics(self.beam, BeamState(x_n, p_n)).Gamma if memory is None else memory
         return np.concatenate((G, dq[:, 3:]), axis=1).reshape(-1)
+
+    @staticmethod
+    def chart_memory(y):
+        """What the chart keeps of an accepted configuration: its element strains."""
+        return np.array(y.reshape(-1, 6)[:, :3])
 
     def inertia(self, state: BeamState, v, vdot):
         """Nodal inertia forces minus gravity, (..., n_node, 6)."""
