@@ -5,6 +5,7 @@ of the four approaches, and a post-flutter limit-cycle diagram the paper announc
 show.  ``reproduce(out_dir)`` writes into ``out_dir``::
 
     report.html             self-contained: figures embedded, the paper's numbers beside ours
+    validation.md           the comparison tables as Markdown (docs/validation.md is one of these)
     figures/NAME.png|.svg   every figure
     tables/NAME.csv         every table (full precision; no dates or times in them)
     cases/NAME.toml         the case files used
@@ -152,6 +153,7 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
     from flexwing.reproduce.report import write_report
     from flexwing.reproduce.settings import settings_for
     from flexwing.reproduce.tables import atomic_write_text
+    from flexwing.reproduce.validation_doc import from_run as validation_markdown
 
     t_start = time.perf_counter()
     out = Path(out_dir)
@@ -232,10 +234,12 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
         _write_manifest(out, manifest)
         html = write_report(out, manifest, pieces, run_time_s=run_time, interrupted=interrupted,
                             cases={k: c.source for k, c in cases.items()})
+        atomic_write_text(out / "validation.md", validation_markdown(out))
     complete = all(_complete(out, manifest["pieces"].get(p.name, {})) or
                    manifest["pieces"].get(p.name, {}).get("status") == "unavailable" for p in pieces)
     if complete:  # nothing left to resume
         shutil.rmtree(out / ".cache", ignore_errors=True)
-    files = sorted({out / f for r in manifest["pieces"].values() for f in _files_of(r)} | {html})
+    files = sorted({out / f for r in manifest["pieces"].values() for f in _files_of(r)}
+                   | {html, out / "validation.md", out / MANIFEST} | {out / f for f in manifest["cases"].values()})
     return Report(out_dir=out, html=html, pieces=manifest["pieces"], run_time_s=run_time, quick=quick,
                   files=tuple(files))

@@ -203,4 +203,5 @@ class Analyses:
 
         s = self.settings
         case = self.case(FLUTTER_CASE)
-        return self.cached("lco", lambda: bifurcation_sweep(case, list(s.lco_speeds), t_end=s.lco_t_end, dt=s.lco_dt))
+        return self.cached("lco", lambda: bifurcation_sweep(case, list(s.lco_speeds), t_end=s.lco_t_end, dt=s.lco_dt,
+                                                            perturbation=s.lco_perturbation))

@@ -325,16 +325,17 @@ def fig_flutter_vs_u0(rows: list[dict], ours: dict):
     return fig
 
 
-def fig_flutter_mode(result):
+def fig_flutter_mode(result, static):
+    """(a) ``static``: the static aeroelastic equilibrium at the flutter speed; (b) the flutter mode
+    drawn on the equilibrium the approach linearised about; (c, d) its amplitude and phase."""
     from flexwing.plot.wing3d import plot_flutter_mode, plot_wing
 
     fig = _fig(13.0, 9.0)
     gs = fig.add_gridspec(2, 2, height_ratios=(1.3, 1.0))
     ax1 = fig.add_subplot(gs[0, 0], projection="3d")
-    eq = result.flutter_equilibrium
-    if eq is not None:
-        plot_wing(eq, ax=ax1, title=f"(a) static configuration at the flutter speed {eq.speed:.2f} m/s\n"
-                                    f"tip $u_z$ = {1e3 * eq.tip_displacement[2]:.1f} mm, twist {eq.tip_twist_deg:.2f}° (true scale)")
+    plot_wing(static, ax=ax1, title=f"(a) static aeroelastic configuration at the flutter speed {static.speed:.2f} m/s\n"
+                                    f"tip $u_z$ = {1e3 * static.tip_displacement[2]:.1f} mm, "
+                                    f"twist {static.tip_twist_deg:.2f}° (true scale)")
     ax2 = fig.add_subplot(gs[0, 1], projection="3d")
     plot_flutter_mode(result, ax=ax2)
     ax2.set_title(f"(b) flutter mode ({result.approach} approach): {result.flutter_speed:.2f} m/s, "
@@ -342,16 +343,17 @@ def fig_flutter_mode(result):
     # (c) the complex shape along the span: flap displacement and twist, magnitude and phase
     phi = np.zeros((len(result.flutter_vector) // 6 + 1, 6), complex)
     phi[1:] = np.asarray(result.flutter_vector).reshape(-1, 6)
-    beam = eq.beam if eq is not None else None
-    y = (eq.positions[:, 1] if eq is not None else np.linspace(0.0, 1.0, phi.shape[0]))
-    ref = phi[-1, 2] if abs(phi[-1, 2]) > 0 else 1.0
+    beam = static.beam
+    y = beam.X0[:, 1]
+    k = int(np.argmax(np.abs(phi[:, 2])))
+    ref = phi[k, 2] if abs(phi[k, 2]) > 0 else 1.0
     uz, th = phi[:, 2] / ref, phi[:, 4] / ref
     ax3, ax4 = fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[1, 1])
-    chord = float(beam.chord[0]) if beam is not None else 1.0
-    ax3.plot(y, np.abs(uz), "-", color="tab:blue", lw=1.6, label="flap displacement |$u_z$| / |$u_z$ tip|")
-    ax3.plot(y, np.abs(th) * chord, "--", color="tab:red", lw=1.6, label="twist × chord |θ c| / |$u_z$ tip|")
+    chord = float(beam.chord[0])
+    ax3.plot(y, np.abs(uz), "-", color="tab:blue", lw=1.6, label="flap displacement |$u_z$|")
+    ax3.plot(y, np.abs(th) * chord, "--", color="tab:red", lw=1.6, label="twist × chord |θ| c")
     ax3.set_xlabel("span position y (m)")
-    ax3.set_ylabel("mode amplitude (–, tip flap displacement = 1)")
+    ax3.set_ylabel("mode amplitude (–, largest |$u_z$| = 1)")
     ax3.legend(fontsize=8, frameon=False)
     ax3.grid(True, alpha=0.3)
     _panel(ax3, "c", "amplitude along the span")
@@ -360,7 +362,7 @@ def fig_flutter_mode(result):
     big = np.abs(uz) > 1e-3 * np.abs(uz).max()
     ax4.plot(y[big], np.degrees(np.angle(uz[big])), "-", color="tab:blue", lw=1.6, label="flap displacement $u_z$")
     ax4.set_xlabel("span position y (m)")
-    ax4.set_ylabel("phase relative to the tip flap displacement (deg)")
+    ax4.set_ylabel(f"phase relative to $u_z$ at y = {y[k]:.3f} m (deg)")
     ax4.set_ylim(-180, 180)
     ax4.set_yticks(range(-180, 181, 60))
     ax4.legend(fontsize=8, frameon=False)
@@ -379,7 +381,10 @@ def fig_vg(results: dict):
     axs = fig.subplots(2, len(results), sharex=True)
     for k, (ap, res) in enumerate(results.items()):
         pair = [axs[0, k], axs[1, k]] if len(results) > 1 else list(axs)
-        plot_vg(res, ax=pair, n_branches=5, reference=False)
+        plot_vg(res, ax=pair, n_branches=5, reference=False, damping_limits=(-0.015, 0.045))
+        if res.flutter_speed is None:
+            pair[1].text(0.5, 0.92, f"no flutter in {res.speeds[0]:g}–{res.speeds[-1]:g} m/s", transform=pair[1].transAxes,
+                         ha="center", fontsize=8, bbox=dict(boxstyle="round", fc="white", ec="0.7"))
         pub = paper.FLUTTER_SPEED.get(ap)
         if pub is not None:
             for a in pair:
@@ -388,35 +393,77 @@ def fig_vg(results: dict):
         if pair[0].get_legend() is not None and k < len(results) - 1:
             pair[0].get_legend().remove()
     fig.suptitle("Frequencies and damping ratios versus airspeed (flutter where a damping ratio crosses zero; "
-                 "grey dashed: the paper's flutter speed)", fontsize=10)
+                 "grey dashed: the paper's flutter speed; damping axis clipped to show the crossing)", fontsize=10)
     return fig
 
 
-def fig_lco(bif, flutter: dict):
-    fig = _fig(11.0, 4.6)
-    axs = fig.subplots(1, 2)
-    for ax, key, scale, ylab in ((axs[0], "amplitude_flap", 1e3, "tip flap amplitude (mm)"),
-                                 (axs[1], "amplitude_twist_deg", 1.0, "tip twist amplitude (deg)")):
-        for pts, mk, lab in ((bif.up, "o-", "speed increasing"), (bif.down, "s--", "speed decreasing")):
-            if not pts:
-                continue
-            U = np.array([p.speed for p in pts])
-            a = np.array([getattr(p.lco, key) * scale if p.converged else np.nan for p in pts], float)
-            ax.plot(U, a, mk, ms=5, lw=1.3, label=lab)
-            for p in pts:
-                ax.annotate(p.lco.state, (p.speed, getattr(p.lco, key) * scale), fontsize=6, xytext=(3, 3),
-                            textcoords="offset points")
+def fig_lco(bif, flutter: dict, nl_result=None):
+    """Amplitudes at the end of each run (a, b) and the envelope growth rate (c), the latter beside
+    the real part of the nonlinear approach's flutter-branch eigenvalue."""
+    fig = _fig(15.0, 4.8)
+    axs = fig.subplots(1, 3)
+    marks = {"limit-cycle": "o", "growing": "^", "decaying": "v", "steady": "s", "irregular": "D", "too-short": "x"}
+
+    def lines(ax):
         for ap, col in (("linear", "tab:blue"), ("nonlinear", "tab:red")):
             v = flutter.get(ap)
             if v is not None:
                 ax.axvline(v, color=col, lw=1.0, label=f"flexwing flutter, {ap}: {v:.1f} m/s")
         pub = paper.FLUTTER_SPEED["nonlinear"].value
         ax.axvline(pub, **GREY, label=f"paper flutter, nonlinear: {pub:g} m/s")
+
+    for ax, key, scale, ylab, letter in ((axs[0], "amplitude_twist_deg", 1.0, "tip twist amplitude (deg)", "a"),
+                                         (axs[1], "amplitude_flap", 1e3, "tip flap amplitude (mm)", "b")):
+        for pts, ls, col, lab in ((bif.up, "-", "tab:purple", "speed increasing"),
+                                  (bif.down, "--", "tab:orange", "speed decreasing")):
+            if not pts:
+                continue
+            U = np.array([p.speed for p in pts])
+            a = np.array([getattr(p.lco, key) * scale for p in pts], float)
+            ax.plot(U, a, ls, color=col, lw=1.2, label=lab)
+            for p, u, v in zip(pts, U, a):
+                ax.plot([u], [v], marks.get(p.lco.state, "o"), color=col, ms=7 if p.converged else 10,
+                        mfc=col if p.converged else "none")
+        lines(ax)
         ax.set_xlabel("airspeed U (m/s)")
         ax.set_ylabel(ylab)
         ax.set_ylim(bottom=0.0)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, frameon=False)
-    fig.suptitle("Post-flutter limit cycles (time marching, Risø dynamic stall): amplitude at the end of each run",
-                 fontsize=10)
+        _panel(ax, letter, "amplitude at the end of the run")
+    from matplotlib.lines import Line2D
+
+    seen = sorted({p.lco.state for p in bif.points}, key=list(marks).index)
+    handles = [Line2D([], [], ls="", marker=marks[s], color="0.3", label=f"end state: {s}") for s in seen]
+    if any(not p.converged for p in bif.points):
+        handles.append(Line2D([], [], ls="", marker="o", mfc="none", color="0.3", ms=10, label="run stopped (no convergence)"))
+    h0, l0 = axs[0].get_legend_handles_labels()
+    axs[0].legend(handles=h0 + handles, fontsize=7, frameon=False, loc="lower left")
+    ax = axs[2]
+    for pts, col, lab in ((bif.up, "tab:purple", "time marching, speed increasing"),
+                          (bif.down, "tab:orange", "time marching, speed decreasing")):
+        if pts:
+            ax.plot([p.speed for p in pts], [p.lco.growth_rate for p in pts], "o", color=col, ms=6, label=lab)
+    if nl_result is not None:
+        j = branch_index(nl_result, "twist", 1)
+        if j is not None:
+            ax.plot(nl_result.speeds, nl_result.branches[:, j].real, "-", color="tab:red", lw=1.4,
+                    label="eigenvalue Re s, twist 1, nonlinear approach")
+        lo = min(p.speed for p in bif.points) - 3.0
+        hi = max(p.speed for p in bif.points) + 3.0
+        ax.set_xlim(lo, hi)
+        ys = [p.lco.growth_rate for p in bif.points if np.isfinite(p.lco.growth_rate)]
+        if j is not None:
+            inside = (nl_result.speeds >= lo) & (nl_result.speeds <= hi)
+            ys += list(nl_result.branches[inside, j].real)
+        if ys:
+            pad = 0.15 * max(max(ys) - min(ys), 0.05)
+            ax.set_ylim(min(min(ys), 0.0) - pad, max(max(ys), 0.0) + pad)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("airspeed U (m/s)")
+    ax.set_ylabel("growth rate of the amplitude envelope (1/s)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, frameon=False)
+    _panel(ax, "c", "envelope growth rate over the analysed window")
+    fig.suptitle("Post-flutter response (time marching of the full model, Risø dynamic stall, NACA 6315, tip store): "
+                 "not in the paper", fontsize=10)
     return fig

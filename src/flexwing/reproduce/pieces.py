@@ -337,9 +337,17 @@ def fig10(ctx):
                 break
     if res.flutter_speed is None:
         raise RuntimeError("no approach finds flutter in the sweep: nothing to draw for Fig. 10")
-    ctx.figure(F.fig_flutter_mode(res), "fig10_flutter_mode",
-               f"Fig. 10: (a) the static equilibrium at the flutter speed and (b) the flutter mode on it "
-               f"({res.approach} approach; the real part of the complex eigenvector, scaled for drawing).")
+    from flexwing.analysis.static import solve_static
+
+    static = solve_static(A.case(FLUTTER_CASE), speed=res.flutter_speed)
+    if not static.converged:
+        raise RuntimeError(f"no static equilibrium at the flutter speed {res.flutter_speed:.4g} m/s: {static.message}")
+    about = "the same equilibrium" if res.approach == "nonlinear" else (
+        "the equilibrium under weight alone (U = 0)" if res.approach == "self-weight" else "the undeformed wing")
+    ctx.figure(F.fig_flutter_mode(res, static), "fig10_flutter_mode",
+               f"Fig. 10: (a) the static aeroelastic equilibrium at the flutter speed of the {res.approach} approach "
+               f"and (b) the flutter mode (the real part of the complex eigenvector, scaled for drawing) on {about}, "
+               "the configuration that approach linearises about; (c, d) the mode's flap and twist along the span.")
     phi = np.asarray(res.flutter_vector).reshape(-1, 6)
     tip = phi[-1] / phi[-1, 2] if abs(phi[-1, 2]) > 0 else phi[-1]
     rows = [{"approach": res.approach, "flexwing_flutter_m_s": res.flutter_speed,
@@ -357,10 +365,22 @@ def lco(ctx):
     except (ImportError, AttributeError, TypeError, NotImplementedError) as exc:
         raise Unavailable(f"the time-marching API does not run here ({type(exc).__name__}: {exc})") from exc
     flutter = {ap: A.flutter(ap).flutter_speed for ap in ("linear", "nonlinear")}
-    ctx.figure(F.fig_lco(bif, flutter), "lco_bifurcation",
-               "Post-flutter limit cycles (the paper announces them for later work and shows none): amplitude of the "
-               "tip flap displacement and twist at the end of time-marching runs of the full nonlinear model (Risø "
-               "dynamic stall), speed stepped up and back down, each run starting from the previous final state.")
+    s = A.settings
+    ctx.figure(F.fig_lco(bif, flutter, A.flutter("nonlinear")), "lco_bifurcation",
+               "Post-flutter response (the paper announces limit cycles for later work and shows none): tip twist and "
+               "flap amplitude at the end of time-marching runs of the full nonlinear model (Risø dynamic stall), the "
+               f"speed stepped up and back down, each run {s.lco_t_end:g} s long and started from the previous "
+               f"run's final state plus a perturbation ({s.lco_perturbation}); marker = the state found over the "
+               "last 40 % of the run (limit cycle only if the amplitude settled). (c) compares the envelope's growth "
+               "rate with the real part of the nonlinear approach's twist eigenvalue.")
+    nl = A.flutter("nonlinear").flutter_speed
+    ctx.note("the nonlinear approach " + (f"flutters at {nl:.2f} m/s" if nl is not None else
+             f"finds no flutter in {s.flutter_speeds[0]:g}–{s.flutter_speeds[-1]:g} m/s")
+             + "; the runs are at speeds above the linear and self-weight flutter speeds")
+    states = sorted({p.lco.state for p in bif.points})
+    if "limit-cycle" not in states:
+        ctx.note("no run settled on a limit cycle within its length: end states " + ", ".join(states)
+                 + "; the amplitudes drawn are those reached, not limit-cycle amplitudes")
     rows = []
     for p in bif.points:
         d = p.lco.as_dict()
@@ -370,10 +390,9 @@ def lco(ctx):
                      "mean_flap_m": d["mean_flap"]})
         if not p.converged:
             ctx.note(f"LCO run at {p.speed:g} m/s ({p.direction}) stopped: {p.message}")
-    s = A.settings
-    ctx.table("lco_bifurcation", rows, f"Limit cycles: each run {s.lco_t_end:g} s at a step of {s.lco_dt:g} s, "
-                                       "perturbed by a tip velocity of 0.05 m/s; amplitudes (max − min)/2 over the "
-                                       "last 40 % of the run.")
+    ctx.table("lco_bifurcation", rows, f"Post-flutter runs: each {s.lco_t_end:g} s at a step of {s.lco_dt:g} s, "
+                                       f"perturbed by {s.lco_perturbation}; amplitudes (max − min)/2 and the envelope "
+                                       "growth rate over the last 40 % of the run.")
 
 
 class Unavailable(RuntimeError):

@@ -17,8 +17,8 @@ from pathlib import Path
 from flexwing.reproduce import paper
 from flexwing.reproduce.tables import atomic_write_text, display_rows, read_csv
 
-#: tables longer than this are folded (<details>) in the report
-FOLD_ROWS = 25
+#: tables longer than this are folded (<details>) in the report (never the summary)
+FOLD_ROWS = 30
 
 CHOICES = (
     "Inputs the paper does not state are those of the shipped case files (printed at the end): the centre of "
@@ -58,7 +58,7 @@ def _versions() -> list[tuple[str, str]]:
     return out
 
 
-def _table_html(out: Path, entry: dict) -> str:
+def _table_html(out: Path, entry: dict, *, fold: bool = True) -> str:
     p = out / entry["file"]
     if not p.is_file():
         return f"<p class='missing'>table {_esc(entry['stem'])}: file missing</p>"
@@ -69,7 +69,7 @@ def _table_html(out: Path, entry: dict) -> str:
            + f"</tr></thead><tbody>{body}</tbody></table>")
     cap = (f"<p class='caption'><b>{_esc(entry['stem'])}.csv</b> — {_esc(entry['caption'])} "
            f"<a href='{_esc(entry['file'])}'>CSV</a></p>")
-    if len(rows) > FOLD_ROWS:
+    if fold and len(rows) > FOLD_ROWS:
         return f"{cap}<details><summary>{len(rows)} rows</summary>{tab}</details>"
     return cap + tab
 
@@ -135,7 +135,7 @@ def write_report(out: Path, manifest: dict, pieces, *, run_time_s: float, interr
     summ = records.get("summary")
     if summ:
         parts.append("<h2 id='summary'>The paper's numbers beside flexwing's</h2>")
-        parts.extend(_table_html(out, t) for t in summ.get("tables", []))
+        parts.extend(_table_html(out, t, fold=False) for t in summ.get("tables", []))
     parts.append("<h2>How the model was set up</h2><ul class='notes'>" + "".join(f"<li>{_esc(c)}</li>" for c in CHOICES)
                  + "</ul>")
 

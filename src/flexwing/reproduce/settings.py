@@ -34,6 +34,7 @@ class Settings:
     lco_speeds: tuple[float, ...]  # m/s, bifurcation sweep (post-flutter limit cycles)
     lco_t_end: float  # s per speed
     lco_dt: float  # s
+    lco_perturbation: str  # added to the start of every run (flexwing.analysis.excitation.Perturbation)
 
     def fingerprint(self, extra: dict | None = None) -> str:
         doc = {"settings": asdict(self), **(extra or {})}
@@ -53,9 +54,10 @@ FULL = Settings(
     section_cycles=6,
     section_steps_per_cycle=360,
     section_dt=0.05,
-    lco_speeds=(32.0, 34.0, 36.0, 38.0, 40.0),
-    lco_t_end=4.0,
+    lco_speeds=(30.0, 34.0, 38.0, 42.0),
+    lco_t_end=6.0,
     lco_dt=2e-3,
+    lco_perturbation="tip-twist-deg=1",
 )
 
 QUICK = Settings(
@@ -71,9 +73,10 @@ QUICK = Settings(
     section_cycles=3,
     section_steps_per_cycle=120,
     section_dt=0.2,
-    lco_speeds=(34.0, 38.0),
-    lco_t_end=1.0,
-    lco_dt=4e-3,
+    lco_speeds=(35.0, 38.0),
+    lco_t_end=1.5,
+    lco_dt=2e-3,
+    lco_perturbation="tip-twist-deg=1",
 )
 
 
