@@ -69,12 +69,13 @@ def start_worker(address: str, name: str) -> subprocess.Popen:
 
 
 def stop(procs) -> None:
+    """Stop the processes one after the other (workers before their scheduler, so that they do
+    not wait for it to say goodbye)."""
     for p in procs:
         if p.poll() is None:
             p.terminate()
-    for p in procs:
         try:
-            p.wait(timeout=10)
+            p.wait(timeout=5)
         except subprocess.TimeoutExpired:
             p.kill()
             p.wait()
