@@ -35,6 +35,7 @@ refreshes it when convergence slows; a step that fails is split in two halves, r
 from __future__ import annotations
 
 import ctypes
+import math
 import os
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -120,7 +121,7 @@ class IntegratorOptions:
     """
 
     rho_inf: float = 0.9
-    tolerance: float = 1e-9
+    tolerance: float = 1e-8
     max_iterations: int = 12
     refresh_after: int = 4
     max_cutbacks: int = 6
@@ -407,11 +408,16 @@ class GeneralisedAlpha:
             e_prev = e
             if not o.reuse_tangent:
                 self.tangent = self._jacobian(s, z, h)
-            elif slow or tries >= o.refresh_after:
-                if fresh and slow and tries >= 3:
-                    break  # a tangent of this very step that does not contract: cut the step
-                self.tangent = self._jacobian(s, z, h)
-                fresh, tries, e_prev = True, 0, None
+            else:
+                # a new tangent costs about as much as ten iterations: take one when the iteration
+                # stalls, or when after ``refresh_after`` tries more than two more would be needed
+                late = (tries >= o.refresh_after and rate is not None
+                        and math.log(o.tolerance / e) / math.log(max(rate, 1e-300)) > 2.0)
+                if slow or late:
+                    if fresh and slow and tries >= 3:
+                        break  # a tangent of this very step that does not contract: cut the step
+                    self.tangent = self._jacobian(s, z, h)
+                    fresh, tries, e_prev = True, 0, None
         raise StepFailure(s.t, h, norm_r, f"Newton did not converge in {o.max_iterations} iterations")
 
     def _accept(self, s: StepState, z: np.ndarray, h: float) -> StepState:

@@ -55,6 +55,10 @@ from flexwing.structure.rotations import cross, matvec, quat_from_rotvec, quat_m
 __all__ = ["simulate", "TimeHistory", "InitialCondition", "AeroelasticDynamics", "section_twists",
            "mechanical_energy", "strain_consistent", "IntegratorOptions"]
 
+#: weight of the lag states in Newton's convergence test (the structure's translations are
+#: weighted by 1/span, its rotations by 1 rad)
+AERO_STATE_WEIGHT = 0.1
+
 RECORD_FIELDS = ("t", "x", "p", "v", "X", "cl", "cd", "cm", "alpha", "root_load", "iterations")
 
 
@@ -102,7 +106,9 @@ class AeroelasticDynamics:
         self.pattern = ColouredPattern.from_pattern(step_pattern(beam.n_node, n_s))
         w = np.ones((beam.n_node - 1, 6))
         w[:, :3] = 1.0 / case.wing.span
-        self.weights = np.concatenate((w.reshape(-1), np.ones(beam.n_elem * n_s)))
+        # lag states (angles, CL, separation point, all O(1)) converge to a tenth of the accuracy
+        # asked of the structure: their errors reach the loads multiplied by q c, not by a stiffness
+        self.weights = np.concatenate((w.reshape(-1), np.full(beam.n_elem * n_s, AERO_STATE_WEIGHT)))
 
     def root_motion(self, t: float):
         x0 = self.beam.X0[0]
@@ -737,7 +743,8 @@ def _simulate(case, *, t_end, speed, dt, model, perturbation, gusts, root_pitch,
     try:
         for step in range(first_step + 1, n_steps + 1):
             try:
-                s_new, diag, its = integ.advance(s, dt, t_target=step * dt)
+                with np.errstate(invalid="ignore", over="ignore", divide="ignore"):  # NaN/Inf are caught
+                    s_new, diag, its = integ.advance(s, dt, t_target=step * dt)
             except StepFailure as exc:
                 converged, message = False, _failure_message(exc, s, run.case.wing.span, beam)
                 step -= 1
