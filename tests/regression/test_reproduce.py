@@ -152,7 +152,7 @@ def test_resume_skips_finished_pieces(run):
     before = {p: p.stat().st_mtime_ns for p in (out / "figures").glob("*.png")}
     events = []
     rep = reproduce(out, quick=True, resume=True, progress=events.append)
-    done = {e.name: e.status for e in events if e.status != "start"}
+    done = {e.name: e.status for e in events if e.status not in ("start", "update")}
     assert rep.ok
     assert {n for n, s in done.items() if s != "skipped"} == {"summary"}
     assert {p: p.stat().st_mtime_ns for p in (out / "figures").glob("*.png")} == before
@@ -175,7 +175,7 @@ def test_interrupt_keeps_finished_pieces_and_resume_finishes(tmp_path):
     first = (tmp_path / "tables" / "table1_frequencies.csv").read_bytes()
     events = []
     reproduce(tmp_path, quick=True, resume=True, only=only, progress=events.append)
-    status = {e.name: e.status for e in events if e.status != "start"}
+    status = {e.name: e.status for e in events if e.status not in ("start", "update")}
     assert status == {"table1": "skipped", "fig03": "done", "fig04": "done"}
     assert (tmp_path / "figures" / "fig03_static_polar.svg").stat().st_size > 0
     # determinism: the same piece made again writes the same bytes
@@ -207,7 +207,7 @@ def test_generated_validation_doc(run):
     assert check(committed), "docs/validation.md was edited by hand: regenerate it"
     ctables, _, cquick = parse(committed)
     assert not cquick, "docs/validation.md should come from a full run"
-    heads = lambda t: [ln for ln in t.splitlines() if ln.startswith("## ")]  # noqa: E731
+    heads = lambda t: [ln for ln in t.splitlines() if ln.startswith("## ")]
     assert heads(committed) == heads(quick_doc)
     import csv
     import io

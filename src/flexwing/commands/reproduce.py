@@ -55,9 +55,10 @@ class _Display:
             return
         if self.bar is not None and self.task is None:
             self.task = self.bar.add_task("reproduce", total=ev.total)
-        if ev.status == "start":
+        if ev.status in ("start", "update"):
             if self.bar is not None:
-                self.bar.update(self.task, description=f"{ev.title}")
+                text = ev.title if ev.status == "start" else f"{ev.title} ({ev.message})"
+                self.bar.update(self.task, description=text)
             return
         line = f"[{ev.index}/{ev.total}] {ev.title}: {ev.status}"
         if ev.status != "skipped":

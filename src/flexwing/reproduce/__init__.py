@@ -40,7 +40,7 @@ class ProgressEvent:
     total: int
     name: str
     title: str
-    status: str  # "start", "done", "skipped", "failed", "unavailable"
+    status: str  # "start", "update" (message: progress within the piece), "done", "skipped", "failed", "unavailable"
     elapsed_s: float = 0.0
     message: str = ""
 
@@ -208,6 +208,7 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
                 continue
             emit(i, p, "start")
             t0 = time.perf_counter()
+            analyses.say = lambda text, i=i, p=p, t0=t0: emit(i, p, "update", time.perf_counter() - t0, text)
             ctx.begin(p)
             try:
                 p.run(ctx)

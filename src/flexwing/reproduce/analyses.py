@@ -48,6 +48,7 @@ class Analyses:
         self.cache_dir = Path(cache_dir) if cache_dir is not None else None
         self._memo: dict[str, object] = {}
         self._cases: dict[str, object] = {}
+        self.say = lambda text: None  # progress within a piece: set by the runner
 
     # ---- cases --------------------------------------------------------------------------------
     def case(self, role: str, *, root_aoa_deg: float | None = None):
@@ -170,8 +171,10 @@ class Analyses:
         case = self.case(FLUTTER_CASE)
         n_basis = None if approach == "nonlinear" else 30
         key = f"flutter-{approach}-{u0}"
-        return self.cached(key, lambda: flutter_sweep(case, np.array(s.flutter_speeds), approach=approach, u0=u0,
-                                                      n_basis=n_basis, tolerance=s.flutter_tolerance))
+        label = approach + ("" if u0 is None else f", U0 = {u0:g} m/s")
+        return self.cached(key, lambda: flutter_sweep(
+            case, np.array(s.flutter_speeds), approach=approach, u0=u0, n_basis=n_basis, tolerance=s.flutter_tolerance,
+            progress=lambda pt: self.say(f"{label}: {pt.speed:.1f} m/s")))
 
     @staticmethod
     def basis_note(approach: str) -> str:
@@ -203,5 +206,12 @@ class Analyses:
 
         s = self.settings
         case = self.case(FLUTTER_CASE)
+        n = 2 * len(s.lco_speeds) - 1
+        done = []
+
+        def step(pt):
+            done.append(pt)
+            self.say(f"run {len(done)}/{n} done ({pt.speed:g} m/s, {pt.direction}: {pt.lco.state})")
+
         return self.cached("lco", lambda: bifurcation_sweep(case, list(s.lco_speeds), t_end=s.lco_t_end, dt=s.lco_dt,
-                                                            perturbation=s.lco_perturbation))
+                                                            perturbation=s.lco_perturbation, progress=step))

@@ -436,7 +436,7 @@ def fig_lco(bif, flutter: dict, nl_result=None):
     handles = [Line2D([], [], ls="", marker=marks[s], color="0.3", label=f"end state: {s}") for s in seen]
     if any(not p.converged for p in bif.points):
         handles.append(Line2D([], [], ls="", marker="o", mfc="none", color="0.3", ms=10, label="run stopped (no convergence)"))
-    h0, l0 = axs[0].get_legend_handles_labels()
+    h0, _ = axs[0].get_legend_handles_labels()
     axs[0].legend(handles=h0 + handles, fontsize=7, frameon=False, loc="lower left")
     ax = axs[2]
     for pts, col, lab in ((bif.up, "tab:purple", "time marching, speed increasing"),

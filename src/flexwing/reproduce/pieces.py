@@ -17,7 +17,7 @@ import numpy as np
 from flexwing.reproduce import figures as F
 from flexwing.reproduce import paper
 from flexwing.reproduce.analyses import FLUTTER_CASE, POLAR
-from flexwing.reproduce.tables import pct, read_csv
+from flexwing.reproduce.tables import pct
 
 
 @dataclass(frozen=True)

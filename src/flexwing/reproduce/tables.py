@@ -114,6 +114,15 @@ COLUMNS = {
     "speed_m_s": ("U (m/s)", "g4"),
     "store_eta": ("store position η", "f2"),
     "crossing_below_u0": ("unstable at U0", "s"),
+    "sweep": ("sweep", "s"),
+    "direction": ("direction", "s"),
+    "state": ("end state", "s"),
+    "re_per_s": ("Re s (1/s)", "g5"),
+    "im_over_2pi_hz": ("Im s / 2π (Hz)", "g5"),
+    "tip_twist_per_tip_uz_rad_m_abs": ("|tip twist / tip u_z| (rad/m)", "g4"),
+    "tip_twist_per_tip_uz_phase_deg": ("phase of tip twist against tip u_z (deg)", "f1"),
+    "flexwing_difference_pct": ("flexwing: (linear − nonlinear)/nonlinear (%)", "+f1"),
+    "paper_difference_pct": ("paper (%)", "g3"),
 }
 
 
@@ -133,11 +142,26 @@ def fmt(value, spec: str) -> str:
     return f"{v:{sign}.{digits}{'f' if kind == 'f' else 'g'}}"
 
 
+_UNITS = (("_m_s", "m/s"), ("_per_s", "1/s"), ("_deg", "deg"), ("_hz", "Hz"), ("_rad", "rad"), ("_pct", "%"),
+          ("_m", "m"), ("_s", "s"))
+
+
 def header_and_format(column: str) -> tuple[str, str]:
+    """Display header and format of a column: from :data:`COLUMNS`, else from the name, whose
+    suffix gives the unit (``_m``, ``_m_s``, ``_deg``, ``_hz``, ``_per_s``, ...)."""
     if column in COLUMNS:
         return COLUMNS[column]
-    return column.replace("_m_s", " (m/s)").replace("_deg", " (deg)").replace("_hz", " (Hz)").replace(
-        "_m", " (m)").replace("_", " "), "g6"
+    import re
+
+    name, unit = column, ""
+    for suffix, u in _UNITS:
+        if name.endswith(suffix):
+            name, unit = name[: -len(suffix)], u
+            break
+    name = re.sub(r"root(\d+)(?:p(\d+))?deg", lambda m: f"root {m.group(1)}{'.' + m.group(2) if m.group(2) else ''}°",
+                  name)
+    name = name.replace("_", " ")
+    return (f"{name} ({unit})" if unit else name), "g6"
 
 
 def display_rows(columns: list[str], rows: list[dict]) -> tuple[list[str], list[list[str]]]:

@@ -51,7 +51,7 @@ def _table_md(csv_text: str) -> str:
     cols = list(rd.fieldnames or [])
     rows = [{k: _num(v) for k, v in r.items()} for r in rd]
     heads, cells = display_rows(cols, rows)
-    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
+    esc = lambda s: str(s).replace("|", "\\|")
     lines = ["| " + " | ".join(esc(h) for h in heads) + " |", "|" + "---|" * len(heads)]
     lines += ["| " + " | ".join(esc(c) for c in r) + " |" for r in cells]
     return "\n".join(lines)
