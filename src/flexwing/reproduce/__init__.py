@@ -137,14 +137,30 @@ def _write_manifest(out: Path, manifest: dict) -> None:
     atomic_write_text(out / MANIFEST, json.dumps(manifest, indent=1, sort_keys=False) + "\n")
 
 
+def _blas_threads(n: int | None):
+    """Limit the BLAS/OpenMP thread pools to ``n`` (threadpoolctl, when installed): the analyses
+    work on small dense matrices, where extra threads cost more than they give."""
+    import contextlib
+
+    if n is None:
+        return contextlib.nullcontext()
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return contextlib.nullcontext()
+    return threadpool_limits(int(n))
+
+
 def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
-              progress: Callable[[ProgressEvent], None] | None = None, only=None) -> Report:
+              progress: Callable[[ProgressEvent], None] | None = None, only=None,
+              blas_threads: int | None = 1) -> Report:
     """Run every piece of the reproduction into ``out_dir`` and write ``report.html``.
 
     ``quick``: the coarse settings (under a minute); ``resume``: keep the pieces already made
     in ``out_dir`` with the same settings; ``progress(event)`` is called as each piece starts
-    and ends; ``only`` (names from :data:`PIECE_NAMES`) restricts the run, for tests and
-    debugging.  A piece that fails is recorded as failed (with its message) and the others go on.
+    and ends (and with ``"update"`` events inside long pieces); ``only`` (names from
+    :data:`PIECE_NAMES`) restricts the run, for tests and debugging; ``blas_threads`` limits the
+    linear-algebra thread pools during the run (None: leave them as they are).  A piece that fails is recorded as failed (with its message) and the others go on.
     KeyboardInterrupt stops the run after writing the report of what is finished.
     """
     from flexwing import __version__
@@ -200,6 +216,8 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
             progress(ProgressEvent(i, total, p.name, p.title, status, elapsed, message))
 
     interrupted = False
+    limits = _blas_threads(blas_threads)
+    limits.__enter__()
     try:
         for i, p in enumerate(selected, 1):
             prev = manifest["pieces"].get(p.name)
@@ -228,6 +246,7 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
         interrupted = True
         raise
     finally:
+        limits.__exit__(None, None, None)
         run_time = time.perf_counter() - t_start
         order = [p.name for p in pieces]
         manifest["pieces"] = {k: manifest["pieces"][k] for k in order if k in manifest["pieces"]}

@@ -206,7 +206,7 @@ class Analyses:
 
         s = self.settings
         case = self.case(FLUTTER_CASE)
-        n = 2 * len(s.lco_speeds) - 1
+        n = max(1, 2 * len(s.lco_speeds) - 1)
         done = []
 
         def step(pt):

@@ -371,8 +371,9 @@ def lco(ctx):
                "flap amplitude at the end of time-marching runs of the full nonlinear model (Risø dynamic stall), the "
                f"speed stepped up and back down, each run {s.lco_t_end:g} s long and started from the previous "
                f"run's final state plus a perturbation ({s.lco_perturbation}); marker = the state found over the "
-               "last 40 % of the run (limit cycle only if the amplitude settled). (c) compares the envelope's growth "
-               "rate with the real part of the nonlinear approach's twist eigenvalue.")
+               "last 40 % of the run by flexwing.analysis.lco (a limit cycle when the amplitude changes by less than "
+               "2 % across that window, so a very slow growth or decay over a short run also counts as one). (c) "
+               "compares the envelope's growth rate with the real part of the nonlinear approach's twist eigenvalue.")
     nl = A.flutter("nonlinear").flutter_speed
     ctx.note("the nonlinear approach " + (f"flutters at {nl:.2f} m/s" if nl is not None else
              f"finds no flutter in {s.flutter_speeds[0]:g}–{s.flutter_speeds[-1]:g} m/s")

@@ -73,8 +73,8 @@ QUICK = Settings(
     section_cycles=3,
     section_steps_per_cycle=120,
     section_dt=0.2,
-    lco_speeds=(35.0, 38.0),
-    lco_t_end=1.5,
+    lco_speeds=(38.0,),
+    lco_t_end=2.0,
     lco_dt=2e-3,
     lco_perturbation="tip-twist-deg=1",
 )
