@@ -2,11 +2,14 @@
 sweep, and the cost each task adds on each backend.
 
 The sweep: the Tang & Dowell wing with its tip store (10 elements), flutter by the linear
-approach over 5-50 m/s (23 speeds, refined to 0.01 m/s), on an 8 x 5 grid of store position x
-store mass.  Goal (issue): speed-up >= 1.8 on 2 workers.
+approach over 5-50 m/s (23 speeds, crossings refined to 0.01 m/s), on an 8 x 5 grid of store
+position x store mass.  Goal (issue): speed-up >= 1.8 on 2 workers.  The serial baseline runs
+in a fresh process with one BLAS thread, as each worker has; a plain loop in a process with
+the default (multi-threaded) BLAS is shown too.  Serial and parallel runs alternate and the
+best of REPEAT is kept, so that both see the same load on the machine.
 
 Per-task overhead = (wall time x workers - time inside the tasks) / tasks, for 200 tiny tasks
-(one mode of a 4-element wing, about a millisecond each) on an already running backend: what a
+(one mode of a 4-element wing, a few milliseconds each) on an already running backend: what a
 point costs beyond its own computation (serialisation, scheduling, transfer, bookkeeping).
 
     python benchmarks/bench_sweep.py        (or python benchmarks/run.py sweep)
@@ -14,11 +17,13 @@ point costs beyond its own computation (serialisation, scheduling, transfer, boo
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
 
 WORKERS = 2
+REPEAT = 2
 
 
 def _timed(fn):
@@ -30,7 +35,7 @@ def _timed(fn):
 def _same(res, serial) -> str:
     same = all(np.array_equal(res.outputs[k], serial.outputs[k], equal_nan=True)
                for k in ("flutter_speed", "flutter_frequency_hz", "divergence_speed"))
-    return "" if same else "; NOT the serial numbers"
+    return "same numbers as serial" if same else "NOT the serial numbers"
 
 
 def _overhead(res, wall: float, workers: int) -> float:
@@ -49,7 +54,6 @@ def _flutter_grid():
 def _serial_single_threaded() -> float:
     """Wall time of the serial sweep in a fresh process whose BLAS has one thread."""
     import json
-    import os
     import subprocess
     import sys
 
@@ -69,56 +73,72 @@ def main():
     tiny_case = set_case_value(case, "wing.elements", 4)
     tiny_vary = {"section.GJ": np.linspace(0.8, 1.2, 200).tolist()}
     tiny = Modes(n=1, undeformed=True)
+    load = os.getloadavg()[0]
     rows = []
 
     t_plain, serial = _timed(lambda: sweep(case, vary, flutter, workers=1))
     n_found = int(np.isfinite(serial.outputs["flutter_speed"]).sum())
     rows.append(dict(benchmark="40-point flutter sweep, serial in this process", value=t_plain, unit="s", goal="",
-                     note=f"BLAS threads as this process has them; flutter found at {n_found} of 40 points"))
-    t_serial = _serial_single_threaded()
-    rows.append(dict(benchmark="same, serial, one BLAS thread (as each worker has)", value=t_serial, unit="s",
-                     goal="", note="the baseline of the speed-ups below"))
+                     note=f"default BLAS threads; flutter found at {n_found} of 40 points"))
     t_tiny_serial, tiny_serial = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, workers=1))
-    serial_overhead = _overhead(tiny_serial, t_tiny_serial, 1)
 
-    if S.has_dask():
+    serial_times, dask_times, pool_times = [], [], []
+    notes = {}
+    has_dask = S.has_dask()
+    if has_dask:
         from distributed import Client, LocalCluster
 
-        t_dask, res = _timed(lambda: sweep(case, vary, flutter, workers=WORKERS))
-        rows.append(dict(benchmark=f"same on {WORKERS} local Dask workers, cluster start included", value=t_dask,
-                         unit="s", goal="", note=f"speed-up {t_serial / t_dask:.2f}{_same(res, serial)}"))
         t_start, cluster = _timed(lambda: LocalCluster(n_workers=WORKERS, threads_per_worker=1, processes=True,
                                                        host="127.0.0.1", dashboard_address=None))
-        with cluster, Client(cluster) as client:
-            sweep(tiny_case, {"section.GJ": [1.0, 1.1]}, tiny, client=client)  # workers warm (imports)
-            t_run, res = _timed(lambda: sweep(case, vary, flutter, client=client))
-            rows.append(dict(benchmark=f"same on a running {WORKERS}-worker LocalCluster", value=t_run, unit="s",
-                             goal=">= 1.8x serial", note=f"speed-up {t_serial / t_run:.2f}{_same(res, serial)}"))
-            rows.append(dict(benchmark="LocalCluster start", value=t_start, unit="s", goal="", note=""))
+        client = Client(cluster)
+        sweep(tiny_case, {"section.GJ": [1.0, 1.1]}, tiny, client=client)  # workers warm (imports done)
+    pool = S._process_pool(WORKERS)
+    sweep(tiny_case, {"section.GJ": [1.0, 1.1]}, tiny, client=pool)
+    try:
+        for _ in range(REPEAT):
+            serial_times.append(_serial_single_threaded())
+            if has_dask:
+                t, res = _timed(lambda: sweep(case, vary, flutter, client=client))
+                dask_times.append(t)
+                notes["dask"] = _same(res, serial)
+            t, res = _timed(lambda: sweep(case, vary, flutter, client=pool))
+            pool_times.append(t)
+            notes["pool"] = _same(res, serial)
+        t_serial = min(serial_times)
+        rows.append(dict(benchmark="same, serial, one BLAS thread (as each worker has)", value=t_serial, unit="s",
+                         goal="", note=f"baseline of the speed-ups; best of {REPEAT}"))
+        if has_dask:
+            t = min(dask_times)
+            rows.append(dict(benchmark=f"same on a running {WORKERS}-worker Dask LocalCluster", value=t, unit="s",
+                             goal=">= 1.8x serial", note=f"speed-up {t_serial / t:.2f}; {notes['dask']}"))
             t_tiny, res = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, client=client))
             rows.append(dict(benchmark="per-task overhead, Dask LocalCluster",
                              value=1e3 * _overhead(res, t_tiny, WORKERS), unit="ms", goal="",
                              note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
+        t = min(pool_times)
+        rows.append(dict(benchmark=f"same on {WORKERS} running local processes (no Dask)", value=t, unit="s",
+                         goal=">= 1.8x serial", note=f"speed-up {t_serial / t:.2f}; {notes['pool']}"))
+        t_tiny, res = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, client=pool))
+        rows.append(dict(benchmark="per-task overhead, process pool", value=1e3 * _overhead(res, t_tiny, WORKERS),
+                         unit="ms", goal="", note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
+    finally:
+        pool.shutdown()
+        if has_dask:
+            client.close()
+            cluster.close()
+    rows.append(dict(benchmark="per-task overhead, serial (bookkeeping only)",
+                     value=1e3 * _overhead(tiny_serial, t_tiny_serial, 1), unit="ms", goal="",
+                     note="grid, validation, result assembly"))
+    if has_dask:
+        t_cold, _ = _timed(lambda: sweep(case, vary, flutter, workers=WORKERS))
+        rows.append(dict(benchmark=f"`sweep(workers={WORKERS})` as a command runs it, cluster start included",
+                         value=t_cold, unit="s", goal="", note=f"speed-up {t_serial / t_cold:.2f}; "
+                                                               f"LocalCluster start alone {t_start:.2f} s"))
     else:
         rows.append(dict(benchmark="Dask", value=float("nan"), unit="", goal="",
                          note="not installed: pip install 'flexwing[cluster]'"))
-
-    real = S.has_dask
-    S.has_dask = lambda: False  # the fallback without Dask
-    try:
-        t_pool, res = _timed(lambda: sweep(case, vary, flutter, workers=WORKERS))
-    finally:
-        S.has_dask = real
-    rows.append(dict(benchmark=f"same on {WORKERS} local processes (no Dask), start included", value=t_pool, unit="s",
-                     goal="", note=f"speed-up {t_serial / t_pool:.2f}{_same(res, serial)}"))
-    with S._process_pool(WORKERS) as pool:
-        list(pool.map(abs, range(WORKERS)))  # processes started
-        sweep(tiny_case, {"section.GJ": [1.0, 1.1]}, tiny, client=pool)
-        t_tiny, res = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, client=pool))
-    rows.append(dict(benchmark="per-task overhead, process pool", value=1e3 * _overhead(res, t_tiny, WORKERS),
-                     unit="ms", goal="", note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
-    rows.append(dict(benchmark="per-task overhead, serial (bookkeeping only)", value=1e3 * serial_overhead, unit="ms",
-                     goal="", note="grid, validation, result assembly"))
+    rows.append(dict(benchmark="machine load average at the start", value=load, unit="", goal="",
+                     note=f"{os.cpu_count()} cores; other work on the machine lowers the speed-ups"))
     return rows
 
 
@@ -135,7 +155,6 @@ if __name__ == "__main__":
         wall, _ = _timed(lambda: sweep(case, vary, flutter, workers=1))
         print(json.dumps({"wall": wall}))
         raise SystemExit(0)
-
     sys.path.insert(0, str(Path(__file__).parent))
     from run import _table
 

@@ -606,8 +606,22 @@ def _task(index: int, case: Case, analysis, label: str) -> PointRecord:
 
 
 def _run_serial(tasks: list[Task], analysis) -> Iterator[PointRecord]:
-    for i, c, label in tasks:
-        yield _task(i, c, analysis, label)
+    with _one_blas_thread():
+        for i, c, label in tasks:
+            yield _task(i, c, analysis, label)
+
+
+def _one_blas_thread():
+    """One BLAS thread in this process while the points run, if ``threadpoolctl`` is installed
+    (the numbers do not change; on a busy machine, multi-threaded BLAS on these small matrices
+    can be ten times slower).  Worker processes are started single-threaded instead."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        from contextlib import nullcontext
+
+        return nullcontext()
+    return threadpool_limits(1)
 
 
 # Each worker process is one core's worth of work: its BLAS and OpenMP libraries get one thread
