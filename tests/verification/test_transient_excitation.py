@@ -144,7 +144,7 @@ def test_steady_and_irregular_responses():
 
 
 def test_matrix_pencil_recovers_damped_exponentials():
-    t = np.linspace(0.0, 3.0, 1500)
+    t = np.linspace(0.0, 3.0, 600)
     y = 0.3 + np.exp(-0.7 * t) * np.cos(9.0 * t + 0.2) + 0.2 * np.exp(0.1 * t) * np.sin(31.0 * t)
     s, c = matrix_pencil(t, y, order=5)
     assert np.any(np.abs(s - (-0.7 + 9.0j)) < 1e-6) and np.any(np.abs(s - (0.1 + 31.0j)) < 1e-6)

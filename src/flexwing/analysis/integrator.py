@@ -20,16 +20,19 @@ pseudo-acceleration of the α-method.  The equations of motion hold exactly at t
 
 Parameters from the spectral radius at infinity rho_inf (Chung & Hulbert 1993):
 alpha_m = (2 rho - 1)/(rho + 1), alpha_f = rho/(rho + 1), gamma = 1/2 + alpha_f - alpha_m,
-beta = (gamma + 1/2)^2 / 4.  Second order for any rho_inf in [0, 1]; rho_inf = 1 has no numerical
-dissipation, smaller values damp the high frequencies (the lag states: spectral radius
-(1 - alpha_m... ) -> 1/3 at rho_inf = 0, see docs/time-marching.md).
+beta = (gamma + 1/2)^2 / 4.  Second order for any rho_inf in [0, 1].  rho_inf = 1 has no
+numerical dissipation but leaves the method's parasitic root on the unit circle, where the stiff
+axial and shear modes of a nearly inextensible beam grow nonlinearly; use rho_inf < 1 (0.95
+conserves the energy of the low modes to 4e-4 over 100 periods).  For a lag state with
+h lambda -> -inf the spectral radius tends to rho_inf (1/3 at rho_inf = 0): docs/time-marching.md.
 
-The unknowns of a step are z = [h Dq (free nodes), X_{n+1}].  The residual is an analytic
-function of z (the exponential map included), so its Jacobian — the iteration matrix with the
-tangent operator of the exponential map — is taken exactly by complex step with column
-colouring.  Newton reuses the factorised iteration matrix across steps (modified Newton) and
-refreshes it when convergence slows; a step that fails is split in two halves, recursively
-(``max_cutbacks`` levels), so results stay on the fixed grid.
+The unknowns of a step are z = [y, X_{n+1}], y coordinates of the configuration at t_{n+1}
+(see :class:`GeneralisedAlpha`).  The residual is an analytic function of z (the exponential map
+included), so its Jacobian — the iteration matrix, tangent operator of the exponential map
+included — is taken exactly by complex step with column colouring.  Newton reuses the factorised
+iteration matrix across steps (modified Newton) and refreshes it when convergence slows; a step
+that fails is split in two halves, recursively (``max_cutbacks`` levels), so results stay on the
+fixed grid.
 """
 
 from __future__ import annotations
@@ -113,11 +116,13 @@ def blas_threads(n: int = 1):
 class IntegratorOptions:
     """Time integration and Newton options.
 
-    ``rho_inf``: spectral radius at infinite step (1 = no numerical dissipation).
-    ``tolerance``: Newton stops when the weighted correction (translations over the span,
-    rotations in rad, lag states as they are) is below it.  ``refresh_after``: iterations
-    with a reused (stale) tangent before it is recomputed; ``reuse_tangent=False`` recomputes
-    it at every iteration (full Newton).  ``max_cutbacks``: halvings of a failing step.
+    ``rho_inf``: spectral radius at infinite step (1 = no numerical dissipation, unstable for a
+    stiff nonlinear beam; keep it below 1).  ``tolerance``: Newton stops when the weighted
+    correction (translations over the span, rotations in rad, lag states times their weight) or
+    the error it leaves is below it.  ``refresh_after``: iterations with a reused tangent after
+    which it is recomputed if more than two further iterations would be needed (it is also
+    recomputed when an iteration stalls); ``reuse_tangent=False`` recomputes it at every
+    iteration (full Newton).  ``max_cutbacks``: levels of halving of a failing step.
     """
 
     rho_inf: float = 0.9

@@ -149,7 +149,7 @@ def matrix_pencil(t, y, order: int = 6):
     return s[order_], c[order_]
 
 
-def dominant_mode(t, y, *, order: int = 6, samples: int = 1200):
+def dominant_mode(t, y, *, order: int = 6, samples: int = 600):
     """(growth rate sigma 1/s, frequency omega rad/s) of the largest oscillatory component."""
     t = np.asarray(t, float)
     y = np.asarray(y, float)
