@@ -134,13 +134,16 @@ def test_a_worker_killed_mid_sweep_has_its_tasks_run_again(case, serial, cluster
 
             def kill_victim(status):
                 if status.record is not None and not killed:
-                    while not client.processing(workers=[addr])[addr]:  # it holds a task right now
+                    deadline = time.monotonic() + 20
+                    while not client.processing(workers=[addr])[addr] and time.monotonic() < deadline:
                         time.sleep(0.001)
+                    held = bool(client.processing(workers=[addr])[addr])
                     victim.kill()
-                    killed.append(status.done)
+                    killed.append((status.done, held))
 
             res = sweep(case, VARY, Modes(n=4), client=client, progress=kill_victim)
-            assert killed and killed[0] < res.size  # killed while the sweep was running
+            assert killed and killed[0][0] < res.size  # killed while the sweep was running,
+            assert killed[0][1]  # holding a task, which another worker then ran
             assert addr not in client.scheduler_info(n_workers=-1)["workers"]
     finally:
         stop([victim])
