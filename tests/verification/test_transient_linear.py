@@ -23,7 +23,7 @@ import scipy.linalg as sla
 from flexwing.analysis.lco import dominant_mode
 from flexwing.analysis.stability import AeroelasticOperator, structural_damping
 from flexwing.analysis.transient import (
-    InitialCondition, _equilibrium, _structural_matrices, simulate, strain_consistent,
+    InitialCondition, dynamic_equilibrium, simulate, strain_consistent, structural_matrices,
 )
 from flexwing.coupling import make_aero_model
 from flexwing.io.case_file import load_case, shipped_cases
@@ -43,8 +43,8 @@ def critical_mode(case, U, *, max_omega):
     acts on (an in-plane mode of a drag-free wing is exactly neutral)."""
     model, _ = make_aero_model(case)
     beam = build_beam(case)
-    eq = _equilibrium(case, beam, U, model, True)
-    K, M = _structural_matrices(case, beam, eq, True)
+    eq = dynamic_equilibrium(case, beam, U, model, True)
+    K, M = structural_matrices(case, beam, eq, True)
     op = AeroelasticOperator(case, beam, model, speed=U)
     lin = op.linearise(eq, damping=structural_damping(case, K, M))
     w, V = sla.eig(lin.A, lin.B)

@@ -30,8 +30,12 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
+import scipy.linalg as sla
 
 from flexwing.errors import InputError
+from flexwing.structure.beam import BeamState
+from flexwing.structure.mesh import BeamModel
+from flexwing.structure.rotations import matvec, quat_from_rotvec, quat_mul
 
 
 # ---- perturbations ---------------------------------------------------------------------------
@@ -329,3 +333,129 @@ class Flow:
             return out
 
         return air
+
+
+# ---- applying perturbations to a state ----------------------------------------------------------
+def strain_consistent(beam: BeamModel, state: BeamState, delta: np.ndarray) -> BeamState:
+    """``state`` moved by a small nodal perturbation ``delta`` (n_node, 6) = [dx, spin].
+
+    Rotations turn by exp(spin); positions are rebuilt from the root with the element strains
+    changed only to first order in ``delta``.  ``state.updated(delta)`` would add O(|spin|^2)
+    stretch and shear, which the nearly rigid axial and shear springs turn into large forces
+    (an eigenvector of amplitude 1e-4 rad then starts with axial accelerations of 1e4 m/s^2).
+    """
+    from flexwing.numerics import H
+    from flexwing.structure.beam import E2, kinematics
+
+    delta = np.asarray(delta, float)
+    G = kinematics(beam, state).Gamma + kinematics(beam, state.perturbed(1j * H * delta)).Gamma.imag / H
+    p = quat_mul(quat_from_rotvec(delta[:, 3:]), state.p)
+    p /= np.linalg.norm(p, axis=1)[:, None]
+    Lm = kinematics(beam, BeamState(state.x, p)).Lambda_m
+    x = np.empty_like(state.x)
+    x[0] = state.x[0] + delta[0, :3]
+    x[1:] = x[0] + np.cumsum(beam.L0[:, None] * matvec(Lm, G + E2), axis=0)
+    return BeamState(x, p)
+
+
+def natural_modes(beam, state, K, M, n=12):
+    """Lowest natural modes of (K, M): (frequencies Hz, shapes (n_node, 6), kinds).  Each shape is
+    scaled so that its largest generalised displacement, max(|translation|, span x |rotation|),
+    is 1 (a twist mode has next to no translation)."""
+    from flexwing.analysis.modal import label_modes
+
+    span = float(np.ptp(beam.X0, axis=0).max()) or 1.0
+
+    n = min(n, K.shape[0])
+    w2, V = sla.eigh(0.5 * (K + K.T), M, subset_by_index=[0, n - 1])
+    shapes = []
+    for j in range(V.shape[1]):
+        phi = np.zeros((beam.n_node, 6))
+        phi[1:] = V[:, j].reshape(-1, 6)
+        scale = max(np.abs(phi[:, :3]).max(), span * np.abs(phi[:, 3:]).max())
+        shapes.append(phi / scale)
+    kinds, _, _ = label_modes(None, shapes, beam, state)
+    return np.sqrt(np.maximum(w2, 0)) / (2 * np.pi), shapes, kinds
+
+
+def held_start(case, beam, state, F, lam, aero_loads, gravity):
+    """The static equilibrium under the run's loads plus the dead load lam F (n_node, 6)."""
+    from flexwing.analysis.newton import _Problem, solve_with_load_stepping
+    from flexwing.analysis.system import StructuralSystem
+
+    def extra(s):
+        return lam * F if aero_loads is None else aero_loads(s) + lam * F
+
+    system = StructuralSystem(case, beam=beam, extra_loads=extra, gravity=gravity)
+    problem = _Problem(system.residual, system.jacobian, system.update, system.increment_norm)
+    out, rep = solve_with_load_stepping(problem, state, case.solver, start=1.0)
+    if not rep.converged:
+        out, rep = solve_with_load_stepping(problem, state, case.solver)
+    if not rep.converged:
+        raise InputError("perturbation", f"the wing cannot be held at this perturbation ({rep.message})",
+                         hint="give a smaller amplitude")
+    return BeamState(np.array(out.x, float), np.array(out.p, float))
+
+
+def apply_perturbations(perturbations, beam, state, K, M, *, about, case, aero_loads, gravity):
+    """(state displaced by the perturbations, their velocity field); modes of (K, M) at ``about``.
+
+    A velocity perturbation is the mode shape times the amplitude.  A displacement perturbation
+    is a held start: the static equilibrium under the run's loads plus a dead load in the shape
+    of the mode's inertia forces (M phi), scaled so that the measured quantity (tip flap
+    displacement, tip twist, largest nodal translation) equals the amplitude; the run releases
+    it.  (Adding a finite mode shape to the positions directly would strain the nearly rigid
+    axial and shear springs and start the stiff modes.)
+    """
+    from flexwing.structure.beam import section_twist
+
+    if not perturbations:
+        return state, np.zeros((beam.n_node, 6))
+    freqs, shapes, kinds = natural_modes(beam, about, K, M)
+    vel = np.zeros((beam.n_node, 6))
+
+    def first(kind):
+        for j, k in enumerate(kinds):
+            if k == kind:
+                return j
+        raise InputError("perturbation", f"no {kind} mode among the {len(shapes)} lowest modes")
+
+    for pt in perturbations:
+        if pt.amplitude == 0.0:
+            continue
+        if pt.kind is PerturbationKind.TIP_VELOCITY:
+            phi = shapes[first("flap")]
+            vel += pt.amplitude * phi / phi[-1, 2]
+            continue
+        x0, tw0 = state.x, section_twist(beam, state)
+        if pt.kind is PerturbationKind.TIP_DISPLACEMENT:
+            j, target = first("flap"), pt.amplitude
+            measure = lambda s: s.x[-1, 2] - x0[-1, 2]  # noqa: E731
+        elif pt.kind is PerturbationKind.TIP_TWIST:
+            j, target = first("twist"), math.radians(pt.amplitude)
+            measure = lambda s: section_twist(beam, s) - tw0  # noqa: E731
+        else:
+            if pt.mode > len(shapes):
+                raise InputError("perturbation", f"mode {pt.mode} is beyond the {len(shapes)} computed")
+            j, target = pt.mode - 1, abs(pt.amplitude)
+            span = case.wing.span
+
+            def measure(s, x0=x0, p0=state.p):
+                from flexwing.structure.rotations import quat_conj, rotvec_from_quat
+
+                rot = rotvec_from_quat(quat_mul(s.p, quat_conj(p0)))
+                return float(max(np.linalg.norm(s.x - x0, axis=1).max(), span * np.linalg.norm(rot, axis=1).max()))
+        phi = shapes[j]
+        F = np.zeros((beam.n_node, 6))
+        F[1:] = (M @ phi[1:].reshape(-1)).reshape(-1, 6) * (2 * np.pi * freqs[j]) ** 2
+        lin = measure(state.updated(1e-6 * phi)) / 1e-6  # response per unit load factor (linear)
+        lam = target / lin
+        held = state
+        for _ in range(8):  # secant-free rescaling: the response is close to linear in lam
+            held = held_start(case, beam, held, F, lam, aero_loads, gravity)
+            m = measure(held)
+            if abs(m - target) <= 1e-6 * abs(target):
+                break
+            lam *= target / m
+        state = held
+    return state, vel

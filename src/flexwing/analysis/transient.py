@@ -34,11 +34,10 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Sequence
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
 
-from flexwing.analysis.excitation import (
-    Flow, Perturbation, PerturbationKind, RootPitch, SpeedRamp,
+from flexwing.analysis.excitation import (  # noqa: F401  (strain_consistent: re-exported)
+    Flow, Perturbation, RootPitch, SpeedRamp, apply_perturbations, strain_consistent,
 )
 from flexwing.analysis.integrator import (
     GeneralisedAlpha, IntegratorOptions, StepFailure, StepState, blas_threads,
@@ -322,28 +321,6 @@ class TimeHistory:
         }
 
 
-def strain_consistent(beam: BeamModel, state: BeamState, delta: np.ndarray) -> BeamState:
-    """``state`` moved by a small nodal perturbation ``delta`` (n_node, 6) = [dx, spin].
-
-    Rotations turn by exp(spin); positions are rebuilt from the root with the element strains
-    changed only to first order in ``delta``.  ``state.updated(delta)`` would add O(|spin|^2)
-    stretch and shear, which the nearly rigid axial and shear springs turn into large forces
-    (an eigenvector of amplitude 1e-4 rad then starts with axial accelerations of 1e4 m/s^2).
-    """
-    from flexwing.numerics import H
-    from flexwing.structure.beam import E2, kinematics
-
-    delta = np.asarray(delta, float)
-    G = kinematics(beam, state).Gamma + kinematics(beam, state.perturbed(1j * H * delta)).Gamma.imag / H
-    p = quat_mul(quat_from_rotvec(delta[:, 3:]), state.p)
-    p /= np.linalg.norm(p, axis=1)[:, None]
-    Lm = kinematics(beam, BeamState(state.x, p)).Lambda_m
-    x = np.empty_like(state.x)
-    x[0] = state.x[0] + delta[0, :3]
-    x[1:] = x[0] + np.cumsum(beam.L0[:, None] * matvec(Lm, G + E2), axis=0)
-    return BeamState(x, p)
-
-
 @dataclass(frozen=True, eq=False)
 class InitialCondition:
     """A user-given start: state, nodal velocities (n_node, 6) and lag states (n_elem, n_s).
@@ -375,7 +352,7 @@ def mechanical_energy(beam: BeamModel, x: np.ndarray, p: np.ndarray, v: np.ndarr
 
 
 # ---- set-up ------------------------------------------------------------------------------------
-def _equilibrium(case: Case, beam: BeamModel, U: float, model, gravity: bool):
+def dynamic_equilibrium(case: Case, beam: BeamModel, U: float, model, gravity: bool) -> BeamState:
     """Static equilibrium with the time model's own steady loads (its strips at rest)."""
     from flexwing.analysis.newton import _Problem, solve_with_load_stepping
     from flexwing.analysis.static import solve_static
@@ -400,115 +377,13 @@ def _equilibrium(case: Case, beam: BeamModel, U: float, model, gravity: bool):
     return BeamState(np.array(state.x, float), np.array(state.p, float))
 
 
-def _structural_matrices(case, beam, state, gravity):
+def structural_matrices(case, beam, state, gravity):
+    """(K, M): structural tangent (internal forces minus gravity) and mass matrix at ``state``."""
     from flexwing.analysis.modal import mass_matrix
     from flexwing.analysis.system import StructuralSystem
 
     K = StructuralSystem(case, beam=beam, gravity=gravity).jacobian(state).toarray()
     return K, mass_matrix(beam, state)
-
-
-def _modes(beam, state, K, M, n=12):
-    """Lowest natural modes of (K, M): (frequencies Hz, shapes (n_node, 6), kinds).  Each shape is
-    scaled so that its largest generalised displacement, max(|translation|, span x |rotation|),
-    is 1 (a twist mode has next to no translation)."""
-    from flexwing.analysis.modal import label_modes
-
-    span = float(np.ptp(beam.X0, axis=0).max()) or 1.0
-
-    n = min(n, K.shape[0])
-    w2, V = sla.eigh(0.5 * (K + K.T), M, subset_by_index=[0, n - 1])
-    shapes = []
-    for j in range(V.shape[1]):
-        phi = np.zeros((beam.n_node, 6))
-        phi[1:] = V[:, j].reshape(-1, 6)
-        scale = max(np.abs(phi[:, :3]).max(), span * np.abs(phi[:, 3:]).max())
-        shapes.append(phi / scale)
-    kinds, _, _ = label_modes(None, shapes, beam, state)
-    return np.sqrt(np.maximum(w2, 0)) / (2 * np.pi), shapes, kinds
-
-
-def _held(case, beam, state, F, lam, aero_loads, gravity):
-    """The static equilibrium under the run's loads plus the dead load lam F (n_node, 6)."""
-    from flexwing.analysis.newton import _Problem, solve_with_load_stepping
-    from flexwing.analysis.system import StructuralSystem
-
-    def extra(s):
-        return lam * F if aero_loads is None else aero_loads(s) + lam * F
-
-    system = StructuralSystem(case, beam=beam, extra_loads=extra, gravity=gravity)
-    problem = _Problem(system.residual, system.jacobian, system.update, system.increment_norm)
-    out, rep = solve_with_load_stepping(problem, state, case.solver, start=1.0)
-    if not rep.converged:
-        out, rep = solve_with_load_stepping(problem, state, case.solver)
-    if not rep.converged:
-        raise InputError("perturbation", f"the wing cannot be held at this perturbation ({rep.message})",
-                         hint="give a smaller amplitude")
-    return BeamState(np.array(out.x, float), np.array(out.p, float))
-
-
-def _perturb(perturbations, beam, state, K, M, *, about, case, aero_loads, gravity):
-    """(state displaced by the perturbations, their velocity field); modes of (K, M) at ``about``.
-
-    A velocity perturbation is the mode shape times the amplitude.  A displacement perturbation
-    is a held start: the static equilibrium under the run's loads plus a dead load in the shape
-    of the mode's inertia forces (M phi), scaled so that the measured quantity (tip flap
-    displacement, tip twist, largest nodal translation) equals the amplitude; the run releases
-    it.  (Adding a finite mode shape to the positions directly would strain the nearly rigid
-    axial and shear springs and start the stiff modes.)
-    """
-    from flexwing.structure.beam import section_twist
-
-    if not perturbations:
-        return state, np.zeros((beam.n_node, 6))
-    freqs, shapes, kinds = _modes(beam, about, K, M)
-    vel = np.zeros((beam.n_node, 6))
-
-    def first(kind):
-        for j, k in enumerate(kinds):
-            if k == kind:
-                return j
-        raise InputError("perturbation", f"no {kind} mode among the {len(shapes)} lowest modes")
-
-    for pt in perturbations:
-        if pt.amplitude == 0.0:
-            continue
-        if pt.kind is PerturbationKind.TIP_VELOCITY:
-            phi = shapes[first("flap")]
-            vel += pt.amplitude * phi / phi[-1, 2]
-            continue
-        x0, tw0 = state.x, section_twist(beam, state)
-        if pt.kind is PerturbationKind.TIP_DISPLACEMENT:
-            j, target = first("flap"), pt.amplitude
-            measure = lambda s: s.x[-1, 2] - x0[-1, 2]  # noqa: E731
-        elif pt.kind is PerturbationKind.TIP_TWIST:
-            j, target = first("twist"), math.radians(pt.amplitude)
-            measure = lambda s: section_twist(beam, s) - tw0  # noqa: E731
-        else:
-            if pt.mode > len(shapes):
-                raise InputError("perturbation", f"mode {pt.mode} is beyond the {len(shapes)} computed")
-            j, target = pt.mode - 1, abs(pt.amplitude)
-            span = case.wing.span
-
-            def measure(s, x0=x0, p0=state.p):
-                from flexwing.structure.rotations import quat_conj, rotvec_from_quat
-
-                rot = rotvec_from_quat(quat_mul(s.p, quat_conj(p0)))
-                return float(max(np.linalg.norm(s.x - x0, axis=1).max(), span * np.linalg.norm(rot, axis=1).max()))
-        phi = shapes[j]
-        F = np.zeros((beam.n_node, 6))
-        F[1:] = (M @ phi[1:].reshape(-1)).reshape(-1, 6) * (2 * np.pi * freqs[j]) ** 2
-        lin = measure(state.updated(1e-6 * phi)) / 1e-6  # response per unit load factor (linear)
-        lam = target / lin
-        held = state
-        for _ in range(8):  # secant-free rescaling: the response is close to linear in lam
-            held = _held(case, beam, held, F, lam, aero_loads, gravity)
-            m = measure(held)
-            if abs(m - target) <= 1e-6 * abs(target):
-                break
-            lam *= target / m
-        state = held
-    return state, vel
 
 
 def _as_tuple(x) -> tuple:
@@ -567,7 +442,7 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
         fs = initial.final_state
         eq = BeamState(fs.x, fs.p)
         try:
-            ref = _equilibrium(case, beam, U, aero_model, gravity)
+            ref = dynamic_equilibrium(case, beam, U, aero_model, gravity)
         except ConvergenceError:  # no equilibrium (past divergence): about the start itself
             ref = eq
     elif isinstance(initial, InitialCondition):
@@ -575,11 +450,11 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
         eq = BeamState(np.array(initial.state.x, float), np.array(initial.state.p, float))
     elif initial is None:
         beam = build_beam(case)
-        eq = _equilibrium(case, beam, U, aero_model, gravity)
+        eq = dynamic_equilibrium(case, beam, U, aero_model, gravity)
     else:
         raise InputError("initial", f"expected a TimeHistory or InitialCondition, got {type(initial).__name__}")
     ref = eq if ref is None else ref
-    K, M = _structural_matrices(case, beam, ref, gravity)
+    K, M = structural_matrices(case, beam, ref, gravity)
     C = structural_damping(case, K, M) if damping else None
     flow = Flow(U, gusts, speed_ramp)
     system = AeroelasticDynamics(case, beam, speed=U, model=aero_model, gravity=gravity, damping=C,
@@ -599,8 +474,8 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
     else:
         state0, v0 = eq, np.zeros((beam.n_node, 6))
     if perturbation:
-        state0, dv = _perturb(perturbation, beam, state0, K, M, about=ref, case=case, aero_loads=aero_loads,
-                              gravity=gravity)
+        state0, dv = apply_perturbations(perturbation, beam, state0, K, M, about=ref, case=case,
+                                         aero_loads=aero_loads, gravity=gravity)
         v0 = v0 + dv
     if X0 is None:  # at rest, or a held start: the lag states are steady there
         X0 = system.steady_states(state0)
