@@ -137,6 +137,19 @@ def _write_manifest(out: Path, manifest: dict) -> None:
     atomic_write_text(out / MANIFEST, json.dumps(manifest, indent=1, sort_keys=False) + "\n")
 
 
+def _code_digest() -> str:
+    """SHA-256 of flexwing's source and data files: a resumed run must come from the same build."""
+    import hashlib
+
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*")):
+        if p.is_file() and p.suffix in (".py", ".toml", ".csv", ".dat", ".txt") and "__pycache__" not in p.parts:
+            h.update(str(p.relative_to(root)).encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def _blas_threads(n: int | None):
     """Limit the BLAS/OpenMP thread pools to ``n`` (threadpoolctl, when installed): the analyses
     work on small dense matrices, where extra threads cost more than they give."""
@@ -148,6 +161,9 @@ def _blas_threads(n: int | None):
         from threadpoolctl import threadpool_limits
     except ImportError:
         return contextlib.nullcontext()
+    import scipy.linalg  # noqa: F401  (scipy may carry its own BLAS: load it so that it is limited too)
+    import scipy.sparse.linalg  # noqa: F401
+
     return threadpool_limits(int(n))
 
 
@@ -186,7 +202,8 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
     for role, aoa in (("no_store", None), ("store", None), ("naca0012", None), ("naca0012", 2.2)):
         analyses.case(role, root_aoa_deg=aoa)
     cases = analyses.used_cases()
-    fingerprint = settings.fingerprint({"version": __version__, "cases": {k: c.source for k, c in cases.items()}})
+    fingerprint = settings.fingerprint({"version": __version__, "code": _code_digest(),
+                                        "cases": {k: c.source for k, c in cases.items()}})
 
     old = None
     if resume and (out / MANIFEST).is_file():
@@ -195,8 +212,8 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
         except (OSError, ValueError):
             old = None
         if old is not None and old.get("fingerprint") != fingerprint:
-            raise InputError("--resume", f"{out} holds a run with other settings ({'quick' if old.get('quick') else 'full'}, "
-                                         f"flexwing {old.get('version')})",
+            raise InputError("--resume", f"{out} holds a run with other settings or another flexwing build "
+                                         f"({'quick' if old.get('quick') else 'full'}, flexwing {old.get('version')})",
                              hint="drop --resume to start again there, or give another --out folder")
     if not resume:
         shutil.rmtree(out / ".cache", ignore_errors=True)
@@ -225,7 +242,7 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
                 emit(i, p, "skipped", prev.get("elapsed_s", 0.0))
                 continue
             emit(i, p, "start")
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             analyses.say = lambda text, i=i, p=p, t0=t0: emit(i, p, "update", time.perf_counter() - t0, text)
             ctx.begin(p)
             try:
@@ -238,7 +255,8 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
             except Exception as exc:  # recorded; the other pieces go on
                 status, message = "failed", f"{type(exc).__name__}: {exc}"
             elapsed = time.perf_counter() - t0
-            record = dict(ctx.record, status=status, message=message, elapsed_s=round(elapsed, 3))
+            record = dict(ctx.record, status=status, message=message, elapsed_s=round(elapsed, 3),
+                          cpu_s=round(time.process_time() - c0, 3))
             manifest["pieces"][p.name] = record
             _write_manifest(out, manifest)
             emit(i, p, status, elapsed, message)

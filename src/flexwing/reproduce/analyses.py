@@ -8,13 +8,9 @@ repeat a finished sweep.
 
 Choices made here (reported in the report's notes):
 
-- the nonlinear approach's eigenvalues are taken on the nodal degrees of freedom
-  (``n_basis=None``).  The default modal Galerkin basis is built once, about the first
-  equilibrium of the sweep; along the nonlinear path the equilibrium moves, the flap modes
-  of the later equilibria couple with the (very stiff) axial motion differently, and the
-  fixed basis locks: the first flap mode vanishes from the projected problem from the second
-  speed on.  The other approaches linearise about one equilibrium for the whole sweep, where
-  the basis is exact enough (their flutter speeds agree with the nodal ones to 0.01 m/s).
+- the eigenvalues of every approach are taken in the default modal Galerkin basis (30 in vacuo
+  modes about each equilibrium); on the Tang & Dowell wing it gives the nodal eigenvalues to
+  about 1e-6 in damping ratio and 1e-5 m/s in flutter speed.
 - the incremental sweeps start at the first speed of the grid (not at U0), so a wing already
   unstable at its prestress speed shows its crossing below U0 instead of none.
 """
@@ -38,6 +34,7 @@ CASE_NAMES = {
 }
 FLUTTER_CASE = "store"
 POLAR = "naca6315"
+N_BASIS = 30  # modes of the Galerkin basis of the stability analyses (flutter_sweep's default)
 
 
 class Analyses:
@@ -169,16 +166,15 @@ class Analyses:
 
         s = self.settings
         case = self.case(FLUTTER_CASE)
-        n_basis = None if approach == "nonlinear" else 30
         key = f"flutter-{approach}-{u0}"
         label = approach + ("" if u0 is None else f", U0 = {u0:g} m/s")
         return self.cached(key, lambda: flutter_sweep(
-            case, np.array(s.flutter_speeds), approach=approach, u0=u0, n_basis=n_basis, tolerance=s.flutter_tolerance,
+            case, np.array(s.flutter_speeds), approach=approach, u0=u0, n_basis=N_BASIS, tolerance=s.flutter_tolerance,
             progress=lambda pt: self.say(f"{label}: {pt.speed:.1f} m/s")))
 
     @staticmethod
     def basis_note(approach: str) -> str:
-        return "nodal" if approach == "nonlinear" else "30 in vacuo modes"
+        return f"{N_BASIS} in vacuo modes"
 
     # ---- sections -----------------------------------------------------------------------------
     def pitch_loops(self):

@@ -325,7 +325,7 @@ def fig_flutter_vs_u0(rows: list[dict], ours: dict):
     return fig
 
 
-def fig_flutter_mode(result, static):
+def fig_flutter_mode(result, static, note: str = ""):
     """(a) ``static``: the static aeroelastic equilibrium at the flutter speed; (b) the flutter mode
     drawn on the equilibrium the approach linearised about; (c, d) its amplitude and phase."""
     from flexwing.plot.wing3d import plot_flutter_mode, plot_wing
@@ -370,7 +370,8 @@ def fig_flutter_mode(result, static):
     _panel(ax4, "d", "phase along the span")
     pub = paper.FLUTTER_SPEED.get(result.approach)
     ref_txt = f"; paper ({result.approach}): {pub.value:g} m/s" if pub else ""
-    fig.suptitle(f"Fig. 10: static shape and flutter mode at the flutter speed, NACA 6315, tip store{ref_txt}", fontsize=10)
+    fig.suptitle(f"Fig. 10: static shape and flutter mode at the flutter speed, NACA 6315, tip store{ref_txt}"
+                 + (f"\n{note}" if note else ""), fontsize=10)
     return fig
 
 

@@ -329,10 +329,14 @@ def fig09d(ctx):
 def fig10(ctx):
     A = ctx.analyses
     res = A.flutter("nonlinear")
+    note = ""
     if res.flutter_speed is None:
         for ap in ("self-weight", "linear"):
             if A.flutter(ap).flutter_speed is not None:
-                ctx.note(f"the nonlinear approach finds no flutter in the sweep; Fig. 10 shows the {ap} approach's")
+                U = A.settings.flutter_speeds
+                note = (f"the nonlinear approach finds no flutter in {U[0]:g}–{U[-1]:g} m/s (paper: "
+                        f"{paper.FLUTTER_SPEED['nonlinear'].value:g} m/s); shown: the {ap} approach's flutter point")
+                ctx.note(note)
                 res = A.flutter(ap)
                 break
     if res.flutter_speed is None:
@@ -344,7 +348,7 @@ def fig10(ctx):
         raise RuntimeError(f"no static equilibrium at the flutter speed {res.flutter_speed:.4g} m/s: {static.message}")
     about = "the same equilibrium" if res.approach == "nonlinear" else (
         "the equilibrium under weight alone (U = 0)" if res.approach == "self-weight" else "the undeformed wing")
-    ctx.figure(F.fig_flutter_mode(res, static), "fig10_flutter_mode",
+    ctx.figure(F.fig_flutter_mode(res, static, note), "fig10_flutter_mode",
                f"Fig. 10: (a) the static aeroelastic equilibrium at the flutter speed of the {res.approach} approach "
                f"and (b) the flutter mode (the real part of the complex eigenvector, scaled for drawing) on {about}, "
                "the configuration that approach linearises about; (c, d) the mode's flap and twist along the span.")

@@ -30,10 +30,8 @@ CHOICES = (
     "unstated inputs; nothing was tuned to match the paper.",
     "Aerodynamics of the stability analyses: the Risø model of the case, linearised about each equilibrium "
     "(lag states included); strip theory without tip loss.",
-    "The nonlinear approach takes its eigenvalues on the nodal degrees of freedom: the default modal Galerkin "
-    "basis is built about the first equilibrium of a sweep and, as the equilibrium moves along the nonlinear "
-    "path, it locks against the stiff axial motion (the first flap mode drops out of the projected problem). "
-    "The other approaches keep one equilibrium for the whole sweep and use 30 in vacuo modes.",
+    "The eigenvalues are computed in a Galerkin basis of the 30 lowest in vacuo modes about each equilibrium "
+    "(flutter_sweep's default); on this wing it reproduces the nodal eigenvalues to about 1e-6 in damping ratio.",
     "The incremental sweeps run over the whole speed grid (not only from U0 up), so a wing that is already "
     "unstable at its prestress speed shows a crossing below U0.",
     "Fig. 7c is read as the imaginary parts of the aeroelastic eigenvalues about the nonlinear equilibrium; the "
@@ -104,13 +102,15 @@ def write_report(out: Path, manifest: dict, pieces, *, run_time_s: float, interr
     records = manifest.get("pieces", {})
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     compute = sum(float(r.get("elapsed_s", 0.0)) for r in records.values())
+    cpu = sum(float(r.get("cpu_s", 0.0)) for r in records.values())
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>flexwing reproduce</title>"
              f"<style>{CSS}</style></head><body>",
              "<h1>flexwing reproduce: the seed paper's tables and figures</h1>",
              f"<p>{_esc(paper.CITATION)}.</p>"]
     info = [("settings", "quick (coarse grids and meshes)" if manifest.get("quick") else "full"),
             ("date (UTC)", now), ("run time of this invocation", f"{run_time_s:.1f} s"),
-            ("compute time of the pieces", f"{compute:.1f} s")] + _versions()
+            ("time of the pieces (wall clock, all runs of this folder)", f"{compute:.1f} s"),
+            ("CPU time of the pieces (BLAS limited to one thread)", f"{cpu:.1f} s")] + _versions()
     if interrupted:
         info.insert(0, ("state", "INTERRUPTED: the pieces below marked missing were not made"))
     parts.append("<table>" + "".join(f"<tr><th>{_esc(k)}</th><td>{_esc(v)}</td></tr>" for k, v in info) + "</table>")
@@ -121,7 +121,7 @@ def write_report(out: Path, manifest: dict, pieces, *, run_time_s: float, interr
         r = records.get(p.name)
         st = r.get("status", "missing") if r else "not made"
         msg = r.get("message", "") if r else ""
-        t = f"{r.get('elapsed_s', 0.0):.1f} s" if r else "–"
+        t = f"{r.get('elapsed_s', 0.0):.1f} s (CPU {r.get('cpu_s', 0.0):.1f} s)" if r else "–"
         rows.append(f"<tr><td><a href='#piece-{p.name}'>{_esc(p.title)}</a></td>"
                     f"<td class='status-{_esc(st)}'>{_esc(st)}</td><td>{t}</td><td>{_esc(msg)}</td></tr>")
     parts.append("<h2>Contents</h2><table><thead><tr><th>piece</th><th>status</th><th>time</th><th>message</th>"

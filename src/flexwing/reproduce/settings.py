@@ -54,8 +54,8 @@ FULL = Settings(
     section_cycles=6,
     section_steps_per_cycle=360,
     section_dt=0.05,
-    lco_speeds=(30.0, 34.0, 38.0, 42.0),
-    lco_t_end=6.0,
+    lco_speeds=(30.0, 33.0, 36.0, 39.0, 42.0),
+    lco_t_end=8.0,
     lco_dt=2e-3,
     lco_perturbation="tip-twist-deg=1",
 )
