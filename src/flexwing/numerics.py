@@ -91,3 +91,22 @@ def fd_jacobian(fun, n_var: int, step: float = 1e-6) -> np.ndarray:
         d[j] = step
         cols.append((np.asarray(fun(d)).real - np.asarray(fun(-d)).real) / (2 * step))
     return np.stack(cols, axis=1)
+
+
+def blas_threads(n: int | None = 1):
+    """Context limiting the BLAS/OpenMP thread pools to ``n`` threads (threadpoolctl).
+
+    The analyses factor and decompose small dense matrices (a few hundred unknowns) many
+    times: extra threads only add synchronisation, and on a loaded machine they can make a
+    200 x 200 LU a hundred times slower.  ``FLEXWING_BLAS_THREADS`` overrides ``n``; ``None``
+    leaves the pools alone."""
+    import contextlib
+    import os
+
+    n = os.environ.get("FLEXWING_BLAS_THREADS", n)
+    if n is None:
+        return contextlib.nullcontext()
+    import scipy.linalg  # noqa: F401  (load scipy's own BLAS, if it carries one, so it is limited too)
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(int(n))

@@ -114,7 +114,10 @@ def test_x_st_follows_the_separating_branch():
     a = np.radians(np.linspace(8.0, 24.0, 33))
     direct = (p.cm(a) - p.CM0) / p.cl(a)
     assert np.max(np.abs(p.x_st(p.f_st(a)) - direct)) < 1e-3
-    assert np.all(load_polar("naca0012").x_st(np.linspace(0, 1, 11)) == 0.0)  # cm = 0 table
+    # NACA 0012 table without a moment column: the flat-plate centre of pressure moves aft as the
+    # flow separates, so the arm is 0 in attached flow and negative (aft) at full separation
+    x = load_polar("naca0012").x_st(np.array([0.0, 1.0]))
+    assert x[0] < -0.03 and abs(x[1]) < 0.01
 
 
 # ---- smoothness, complex step, periodicity ----------------------------------------------------

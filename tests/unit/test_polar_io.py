@@ -63,11 +63,16 @@ def test_csv_reading_keeps_provenance_and_rows(tmp_path):
     assert np.allclose(p.cd(np.radians([0.0, 20.0])), [0.008, 0.2], atol=1e-12)
 
 
-def test_missing_cm_and_cd_columns_are_zero_and_said_so(tmp_path):
+def test_missing_cd_is_zero_and_missing_cm_is_the_flat_plate_centre_of_pressure(tmp_path):
     rows = "\n".join(",".join(r.split(",")[:2]) for r in ROWS)
     p = load_polar(write(tmp_path, "# only lift\nalpha_deg,cl\n" + rows + "\n"))
     a = np.radians([-7.0, 3.0, 12.0])
-    assert np.all(p.cd(a) == 0.0) and np.all(p.cm(a) == 0.0)
+    assert np.all(p.cd(a) == 0.0)
+    # cm = -cn (1 - cos a)/4: the normal force at x_cp = c/4 + c (1 - cos a)/4 (zero at 0 deg)
+    ar = np.radians(p.alpha_deg_data)
+    cn = p.cl_data * np.cos(ar)
+    assert np.allclose(p.cm_data, -0.25 * (1 - np.cos(ar)) * cn, atol=1e-12)
+    assert np.abs(p.cm(np.radians(3.0))) < 1e-3  # ~0 in attached flow
     assert any("No cd column" in s for s in p.provenance) and any("No cm column" in s for s in p.provenance)
     # the shipped NACA 0012 has no moment column: said so in its provenance
     assert any("No cm column" in s for s in load_polar("naca0012").provenance)

@@ -182,10 +182,22 @@ def read_polar_table(path) -> PolarTable:
         notes.append("No cd column in the file: cd = 0 assumed by flexwing.")
         cd = zeros
     if cm is None:
-        notes.append("No cm column in the file: cm = 0 assumed by flexwing.")
-        cm = zeros
+        notes.append("No cm column in the file: cm assumed by flexwing from a centre of pressure that moves "
+                     "from the quarter chord (attached flow, cm = 0) to mid-chord at 90 deg, "
+                     "x_cp/c = 1/4 + (1 - cos alpha)/4, with the normal force of the table's cl and cd.")
+        cm = missing_moment(alpha_deg, cf.columns["cl"], cd)
     return PolarTable(cf.path, alpha_deg, cf.columns["cl"], cd, cm, cf.lines, cf.header_line,
                       cf.comments + tuple(notes), tuple(notes))
+
+
+def missing_moment(alpha_deg, cl, cd):
+    """Quarter-chord moment of a polar given without one: the normal force of the table
+    (cl cos a + cd sin a) acting at x_cp/c = 1/4 + (1 - cos a)/4, which is the quarter chord in
+    attached flow (to second order in a: cm stays ~0 there, as for a symmetric section) and
+    mid-chord at 90 deg, as for a flat plate in separated flow."""
+    a = np.radians(np.asarray(alpha_deg, dtype=float))
+    cn = np.asarray(cl) * np.cos(a) + np.asarray(cd) * np.sin(a)
+    return -0.25 * (1.0 - np.cos(a)) * cn
 
 
 def merge_polar_files(cl_path, cd_path, cm_path, *, step_deg: float = 0.5) -> str:

@@ -205,6 +205,13 @@ def flutter_sweep(
     if speeds[0] <= 0:
         speeds = speeds.copy()
         speeds[0] = max(1e-3, 1e-3 * speeds[1])  # the strip model needs U > 0
+    from flexwing.numerics import blas_threads
+
+    with blas_threads(1):
+        return _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, tolerance, refine, progress)
+
+
+def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, tolerance, refine, progress):
     ev = _Evaluator(case, approach, u0, model, n_modes, n_basis)
     points: list[SpeedPoint] = []
     failed: list[float] = []

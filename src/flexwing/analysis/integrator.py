@@ -37,10 +37,7 @@ fixed grid.
 
 from __future__ import annotations
 
-import ctypes
 import math
-import os
-from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
@@ -58,58 +55,6 @@ FLOOR_FACTOR = 10.0
 
 #: above this many unknowns the iteration matrix is factorised sparse (splu), below dense (LAPACK)
 DENSE_LIMIT = 1200
-
-_BLAS_PREFIXES = ("scipy_openblas", "openblas")
-_BLAS_SUFFIXES = ("64_", "_64_", "", "_")
-
-
-def _openblas_controls():
-    """(get, set) function pairs of every OpenBLAS loaded in this process (Linux; else none)."""
-    out = []
-    try:
-        with open("/proc/self/maps") as fh:
-            paths = sorted({ln.split()[-1] for ln in fh if "openblas" in ln.lower() and ".so" in ln})
-    except OSError:
-        return out
-    for path in paths:
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for pre in _BLAS_PREFIXES:
-            pair = None
-            for suf in _BLAS_SUFFIXES:
-                get = getattr(lib, f"{pre}_get_num_threads{suf}", None)
-                put = getattr(lib, f"{pre}_set_num_threads{suf}", None)
-                if get is not None and put is not None:
-                    get.restype = ctypes.c_int
-                    put.argtypes = [ctypes.c_int]
-                    pair = (get, put)
-                    break
-            if pair is not None:
-                out.append(pair)
-                break
-    return out
-
-
-@contextmanager
-def blas_threads(n: int = 1):
-    """Run the block with ``n`` BLAS threads (OpenBLAS only; a no-op elsewhere).
-
-    Time marching does many tiny dense operations (factorisations of a few hundred unknowns,
-    small products): threads only add synchronisation, and on a loaded machine they make a
-    200 x 200 LU a hundred times slower.  ``FLEXWING_BLAS_THREADS`` overrides ``n``.
-    """
-    n = int(os.environ.get("FLEXWING_BLAS_THREADS", n))
-    controls = _openblas_controls()
-    old = [get() for get, _ in controls]
-    for _, put in controls:
-        put(n)
-    try:
-        yield
-    finally:
-        for (_, put), k in zip(controls, old):
-            put(k)
 
 
 @dataclass(frozen=True)

@@ -40,11 +40,11 @@ from flexwing.analysis.excitation import (  # noqa: F401  (strain_consistent: re
     Flow, Perturbation, RootPitch, SpeedRamp, apply_perturbations, strain_consistent,
 )
 from flexwing.analysis.integrator import (
-    GeneralisedAlpha, IntegratorOptions, StepFailure, StepState, blas_threads,
+    GeneralisedAlpha, IntegratorOptions, StepFailure, StepState,
 )
 from flexwing.errors import ConvergenceError, InputError
 from flexwing.model import Case
-from flexwing.numerics import ColouredPattern
+from flexwing.numerics import ColouredPattern, blas_threads
 from flexwing.structure.beam import (
     BeamState, external_forces, internal_forces, mass_matrix_blocks, nodal_inertia, strain_energy,
 )

@@ -151,20 +151,10 @@ def _code_digest() -> str:
 
 
 def _blas_threads(n: int | None):
-    """Limit the BLAS/OpenMP thread pools to ``n`` (threadpoolctl, when installed): the analyses
-    work on small dense matrices, where extra threads cost more than they give."""
-    import contextlib
+    """Limit the BLAS thread pools (see :func:`flexwing.numerics.blas_threads`)."""
+    from flexwing.numerics import blas_threads
 
-    if n is None:
-        return contextlib.nullcontext()
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return contextlib.nullcontext()
-    import scipy.linalg  # noqa: F401  (scipy may carry its own BLAS: load it so that it is limited too)
-    import scipy.sparse.linalg  # noqa: F401
-
-    return threadpool_limits(int(n))
+    return blas_threads(n)
 
 
 def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
