@@ -8,6 +8,10 @@ in a fresh process with one BLAS thread, as each worker has; a plain loop in a p
 the default (multi-threaded) BLAS is shown too.  Serial and parallel runs alternate and the
 best of REPEAT is kept, so that both see the same load on the machine.
 
+"Busy" is the time the workers spent inside the tasks over workers x wall time: how well the
+sweep keeps its workers fed.  Near 100 % with a speed-up well below 2 means the cores were not
+free (other work on the machine), not that the sweep wasted them.
+
 Per-task overhead = (wall time x workers - time inside the tasks) / tasks, for 200 tiny tasks
 (one mode of a 4-element wing, a few milliseconds each) on an already running backend: what a
 point costs beyond its own computation (serialisation, scheduling, transfer, bookkeeping).
@@ -36,6 +40,19 @@ def _same(res, serial) -> str:
     same = all(np.array_equal(res.outputs[k], serial.outputs[k], equal_nan=True)
                for k in ("flutter_speed", "flutter_frequency_hz", "divergence_speed"))
     return "same numbers as serial" if same else "NOT the serial numbers"
+
+
+def _machine_speed_up(n: int = 30_000_000) -> float:
+    """Control: the speed-up of WORKERS CPU-bound loops (``sum(range(n))``) run at once in
+    separate processes over one alone: what the machine offers right now (WORKERS on idle cores,
+    less when other work shares them)."""
+    import multiprocessing
+
+    alone = min(_timed(lambda: sum(range(n)))[0] for _ in range(2))
+    with multiprocessing.get_context("spawn").Pool(WORKERS) as pool:
+        pool.map(abs, range(WORKERS))  # started
+        both = min(_timed(lambda: pool.map(sum, [range(n)] * WORKERS))[0] for _ in range(2))
+    return WORKERS * alone / both
 
 
 def _overhead(res, wall: float, workers: int) -> float:
@@ -82,7 +99,7 @@ def main():
                      note=f"default BLAS threads; flutter found at {n_found} of 40 points"))
     t_tiny_serial, tiny_serial = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, workers=1))
 
-    serial_times, dask_times, pool_times = [], [], []
+    serial_times, dask_times, pool_times = [], [], []  # (wall, busy fraction)
     notes = {}
     has_dask = S.has_dask()
     if has_dask:
@@ -99,25 +116,27 @@ def main():
             serial_times.append(_serial_single_threaded())
             if has_dask:
                 t, res = _timed(lambda: sweep(case, vary, flutter, client=client))
-                dask_times.append(t)
+                dask_times.append((t, np.nansum(res.seconds) / (WORKERS * t)))
                 notes["dask"] = _same(res, serial)
             t, res = _timed(lambda: sweep(case, vary, flutter, client=pool))
-            pool_times.append(t)
+            pool_times.append((t, np.nansum(res.seconds) / (WORKERS * t)))
             notes["pool"] = _same(res, serial)
         t_serial = min(serial_times)
         rows.append(dict(benchmark="same, serial, one BLAS thread (as each worker has)", value=t_serial, unit="s",
                          goal="", note=f"baseline of the speed-ups; best of {REPEAT}"))
         if has_dask:
-            t = min(dask_times)
+            t, busy = min(dask_times)
             rows.append(dict(benchmark=f"same on a running {WORKERS}-worker Dask LocalCluster", value=t, unit="s",
-                             goal=">= 1.8x serial", note=f"speed-up {t_serial / t:.2f}; {notes['dask']}"))
+                             goal=">= 1.8x serial",
+                             note=f"speed-up {t_serial / t:.2f}; busy {100 * busy:.0f} %; {notes['dask']}"))
             t_tiny, res = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, client=client))
             rows.append(dict(benchmark="per-task overhead, Dask LocalCluster",
                              value=1e3 * _overhead(res, t_tiny, WORKERS), unit="ms", goal="",
                              note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
-        t = min(pool_times)
+        t, busy = min(pool_times)
         rows.append(dict(benchmark=f"same on {WORKERS} running local processes (no Dask)", value=t, unit="s",
-                         goal=">= 1.8x serial", note=f"speed-up {t_serial / t:.2f}; {notes['pool']}"))
+                         goal=">= 1.8x serial",
+                         note=f"speed-up {t_serial / t:.2f}; busy {100 * busy:.0f} %; {notes['pool']}"))
         t_tiny, res = _timed(lambda: sweep(tiny_case, tiny_vary, tiny, client=pool))
         rows.append(dict(benchmark="per-task overhead, process pool", value=1e3 * _overhead(res, t_tiny, WORKERS),
                          unit="ms", goal="", note=f"{res.size} tasks of {1e3 * np.nanmean(res.seconds):.2f} ms"))
@@ -137,8 +156,9 @@ def main():
     else:
         rows.append(dict(benchmark="Dask", value=float("nan"), unit="", goal="",
                          note="not installed: pip install 'flexwing[cluster]'"))
-    rows.append(dict(benchmark="machine load average at the start", value=load, unit="", goal="",
-                     note=f"{os.cpu_count()} cores; other work on the machine lowers the speed-ups"))
+    rows.append(dict(benchmark=f"control: {WORKERS} CPU-bound processes at once, speed-up", value=_machine_speed_up(),
+                     unit="", goal="", note=f"what the machine offers now; load average {load:.2f} "
+                                                f"on {os.cpu_count()} cores at the start"))
     return rows
 
 
