@@ -31,8 +31,8 @@ import numpy as np
 
 from flexwing.structure.mesh import BeamModel
 from flexwing.structure.rotations import (
-    J_l,
-    J_l_inv,
+    J_l_inv_T_apply,
+    J_l_T_apply,
     cross,
     matTvec,
     matvec,
@@ -131,10 +131,11 @@ def internal_forces(beam: BeamModel, state: BeamState) -> np.ndarray:
     n, m = sigma[..., :3], sigma[..., 3:]
     N = matvec(k.Lambda_m, n)
     c = cross(N, k.dx)
-    Jinv = J_l_inv(k.psi)
-    A = J_l(0.5 * k.psi) @ Jinv
-    g = 0.5 * matvec(k.Lambda_1, matTvec(A, matTvec(k.Lambda_1, c)))
-    Ms = matvec(k.Lambda_1, matTvec(Jinv, m))
+    # g = 1/2 Lambda_1 A^T Lambda_1^T c with A = J_l(psi/2) J_l(psi)^-1, and Ms = Lambda_1 J_l(psi)^-T m,
+    # applied as vector operations (no 3x3 products)
+    y = J_l_inv_T_apply(k.psi, J_l_T_apply(0.5 * k.psi, matTvec(k.Lambda_1, c)))
+    g = 0.5 * matvec(k.Lambda_1, y)
+    Ms = matvec(k.Lambda_1, J_l_inv_T_apply(k.psi, m))
     return scatter_to_nodes(beam, np.concatenate((-N, c - g - Ms), axis=-1), np.concatenate((N, g + Ms), axis=-1))
 
 

@@ -87,13 +87,14 @@ def quat_conj(q: np.ndarray) -> np.ndarray:
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Lambda(q) = (w^2 - v.v) I + 2 v v^T + 2 w hat(v)  (q of unit norm to first order)."""
-    w = q[..., 0]
-    v = q[..., 1:]
-    out = 2.0 * v[..., :, None] * v[..., None, :] + 2.0 * w[..., None, None] * skew(v)
-    diag = w * w - dot(v, v)
-    for i in range(3):
-        out[..., i, i] += diag
-    return out
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    d = w * w - x * x - y * y - z * z
+    xy, xz, yz = 2 * x * y, 2 * x * z, 2 * y * z
+    wx, wy, wz = 2 * w * x, 2 * w * y, 2 * w * z
+    out = np.stack((d + 2 * x * x, xy - wz, xz + wy,
+                    xy + wz, d + 2 * y * y, yz - wx,
+                    xz - wy, yz + wx, d + 2 * z * z), axis=-1)
+    return out.reshape(q.shape[:-1] + (3, 3))
 
 
 def quat_rotate(q: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -159,25 +160,48 @@ def _coefficients_Jl(t):
     return a, b
 
 
+def _hat2(psi, t):
+    """hat(psi)^2 = psi psi^T - (psi . psi) I, without a matrix product."""
+    out = psi[..., :, None] * psi[..., None, :]
+    for i in range(3):
+        out[..., i, i] -= t
+    return out
+
+
 def J_l(psi: np.ndarray) -> np.ndarray:
     """Left Jacobian I + (1 - cos phi)/phi^2 hat(psi) + (phi - sin phi)/phi^3 hat(psi)^2."""
     t = dot(psi, psi)
     a, b = _coefficients_Jl(t)
-    P = skew(psi)
-    return np.eye(3) + a[..., None, None] * P + b[..., None, None] * (P @ P)
+    return np.eye(3) + a[..., None, None] * skew(psi) + b[..., None, None] * _hat2(psi, t)
+
+
+def J_l_T_apply(psi: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """J_l(psi)^T y = y - a psi x y + b (psi (psi . y) - t y), vectorised, no matrices."""
+    t = dot(psi, psi)
+    a, b = _coefficients_Jl(t)
+    return y - a[..., None] * cross(psi, y) + b[..., None] * (psi * dot(psi, y)[..., None] - t[..., None] * y)
+
+
+def J_l_inv_T_apply(psi: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """J_l(psi)^-T y = y + psi x y / 2 + c (psi (psi . y) - t y)."""
+    t = dot(psi, psi)
+    c = _coefficient_Jl_inv(t)
+    return y + 0.5 * cross(psi, y) + c[..., None] * (psi * dot(psi, y)[..., None] - t[..., None] * y)
+
+
+def _coefficient_Jl_inv(t):
+    def closed(t):
+        phi = np.sqrt(t)
+        return 1 / t - (1 + np.cos(phi)) / (2 * phi * np.sin(phi))
+
+    return _series_or_closed(t, lambda t: 1 / 12 + t / 720 + t * t / 30240 + t**3 / 1209600, closed)
 
 
 def J_l_inv(psi: np.ndarray) -> np.ndarray:
     """Inverse left Jacobian I - hat(psi)/2 + (1/phi^2 - (1 + cos phi)/(2 phi sin phi)) hat(psi)^2."""
     t = dot(psi, psi)
-
-    def closed(t):
-        phi = np.sqrt(t)
-        return 1 / t - (1 + np.cos(phi)) / (2 * phi * np.sin(phi))
-
-    c = _series_or_closed(t, lambda t: 1 / 12 + t / 720 + t * t / 30240 + t**3 / 1209600, closed)
-    P = skew(psi)
-    return np.eye(3) - 0.5 * P + c[..., None, None] * (P @ P)
+    c = _coefficient_Jl_inv(t)
+    return np.eye(3) - 0.5 * skew(psi) + c[..., None, None] * _hat2(psi, t)
 
 
 def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
