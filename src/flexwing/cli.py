@@ -54,8 +54,12 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    from flexwing.numerics import blas_threads
+
     try:
-        return int(args.func(args) or 0)
+        # the analyses work on small dense matrices: one BLAS thread is faster and deterministic
+        with blas_threads(1):
+            return int(args.func(args) or 0)
     except FlexwingError as exc:
         print(f"flexwing {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
