@@ -107,7 +107,9 @@ max_iterations = 5
 
 @pytest.mark.slow
 def test_speed_far_past_divergence_exit_code_3(capsys, tmp_path):
-    # Patil wing (divergence 37 m/s) at 2 deg and 400 m/s: no equilibrium is found
+    # Patil wing (divergence 37 m/s) at 2 deg and 400 m/s, in one load step: Newton cannot reach
+    # an equilibrium (with load stepping the continuation follows the wing until it is blown back
+    # along the stream, a stalled weathervane state, which the output flags as separated flow)
     case = tmp_path / "fast.toml"
     case.write_text("""
 [wing]
@@ -127,6 +129,8 @@ gravity = 0.0
 [aero]
 airfoil = "naca0012"
 model = "steady"
+[solver]
+adaptive = false
 """)
     code, out, err = run(capsys, "static", str(case), "--speed", "400")
     assert code == 3
