@@ -29,6 +29,7 @@ class Piece:
 
 
 STORE_LABEL = "with store at the tip"
+MARGIN_FROM = 10.0  # m/s: the flutter margin of the twist branch is looked for from this speed up
 
 
 def _f(v):
@@ -240,10 +241,17 @@ def fig08(ctx):
 # ---- flutter ----------------------------------------------------------------------------------
 def _flutter_row(res, approach, u0=None, pub=None):
     fs = res.flutter_speed
+    j = F.branch_index(res, "twist", 1)
+    zmin = Umin = None
+    above = res.speeds >= MARGIN_FROM
+    if j is not None and above.any():  # the twist branch's margin: how close it comes to flutter
+        z = np.where(above, res.damping_ratio[:, j], np.inf)
+        k = int(np.argmin(z))
+        zmin, Umin = float(z[k]), float(res.speeds[k])
     return {"approach": approach, "u0_m_s": u0, "paper_flutter_m_s": pub, "flexwing_flutter_m_s": _f(fs),
             "diff_pct": pct(fs, pub), "flexwing_frequency_hz": _f(res.flutter_frequency_hz),
             "flexwing_mode": res.flutter_mode, "flexwing_divergence_m_s": _f(res.divergence_speed),
-            "eigenvectors": None}
+            "twist1_min_damping_ratio": zmin, "twist1_min_damping_speed_m_s": Umin, "eigenvectors": None}
 
 
 def flutter(ctx):
@@ -266,7 +274,10 @@ def flutter(ctx):
     ctx.table("flutter_speeds", rows,
               f"Flutter speeds of the four approaches (NACA 6315, tip store, root 0°, Risø aerodynamics linearised; "
               f"sweep {U[0]:g}–{U[-1]:g} m/s, crossings refined to {A.settings.flutter_tolerance:g} m/s). The paper "
-              "prints no number for the incremental approach (its Fig. 9d is a curve). Δ = (flexwing − paper)/paper.")
+              "prints no number for the incremental approach (its Fig. 9d is a curve). Δ = (flexwing − paper)/paper. "
+              f"The last columns give the lowest damping ratio of the first twist branch on the sweep grid from "
+              f"{MARGIN_FROM:g} m/s up (at lower speeds the twist mode, without structural damping, has almost none "
+              "of either kind) and where it occurs; negative: unstable there.")
     fs = {ap: results[ap].flutter_speed for ap in results}
     ratio_rows = []
     for (a, b), pub in paper.FLUTTER_RATIOS.items():

@@ -29,7 +29,7 @@ CHOICES = (
     "The flutter speeds are very sensitive to the structural damping given to the torsion mode and to these "
     "unstated inputs; nothing was tuned to match the paper.",
     "Aerodynamics of the stability analyses: the Risø model of the case, linearised about each equilibrium "
-    "(lag states included); strip theory without tip loss.",
+    "(lag states included); strip theory with no tip-loss correction.",
     "The eigenvalues are computed in a Galerkin basis of the 30 lowest in vacuo modes about each equilibrium "
     "(flutter_sweep's default); on this wing it reproduces the nodal eigenvalues to about 1e-6 in damping ratio.",
     "The incremental sweeps run over the whole speed grid (not only from U0 up), so a wing that is already "

@@ -105,6 +105,8 @@ COLUMNS = {
     "flexwing_mode": ("flutter branch", "s"),
     "flexwing_divergence_m_s": ("divergence (m/s)", "f2"),
     "eigenvectors": ("structural coordinates", "s"),
+    "twist1_min_damping_ratio": ("twist 1: lowest damping ratio (U ≥ 10 m/s)", "+f5"),
+    "twist1_min_damping_speed_m_s": ("at U (m/s)", "g4"),
     "quantity": ("quantity", "s"),
     "unit": ("unit", "s"),
     "paper": ("paper", "g6"),
