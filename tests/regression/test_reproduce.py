@@ -201,11 +201,11 @@ def test_generated_validation_doc(run):
     out, _ = run
     quick_doc = (out / "validation.md").read_text(encoding="utf-8")
     assert check(quick_doc)
-    tables, _, quick = parse(quick_doc)
+    tables, _, quick, _ = parse(quick_doc)
     assert quick and tables["table1_frequencies"] == (out / "tables" / "table1_frequencies.csv").read_text()
     committed = DOC.read_text(encoding="utf-8")
     assert check(committed), "docs/validation.md was edited by hand: regenerate it"
-    ctables, _, cquick = parse(committed)
+    ctables, _, cquick, _ = parse(committed)
     assert not cquick, "docs/validation.md should come from a full run"
     heads = lambda t: [ln for ln in t.splitlines() if ln.startswith("## ")]
     assert heads(committed) == heads(quick_doc)

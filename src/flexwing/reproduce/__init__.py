@@ -192,7 +192,8 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
     for role, aoa in (("no_store", None), ("store", None), ("naca0012", None), ("naca0012", 2.2)):
         analyses.case(role, root_aoa_deg=aoa)
     cases = analyses.used_cases()
-    fingerprint = settings.fingerprint({"version": __version__, "code": _code_digest(),
+    source_digest = _code_digest()
+    fingerprint = settings.fingerprint({"version": __version__, "code": source_digest,
                                         "cases": {k: c.source for k, c in cases.items()}})
 
     old = None
@@ -207,7 +208,8 @@ def reproduce(out_dir, *, quick: bool = False, resume: bool = False,
                              hint="drop --resume to start again there, or give another --out folder")
     if not resume:
         shutil.rmtree(out / ".cache", ignore_errors=True)
-    manifest = {"flexwing_reproduce": 1, "version": __version__, "quick": quick, "fingerprint": fingerprint,
+    manifest = {"flexwing_reproduce": 1, "version": __version__, "source_digest": source_digest, "quick": quick,
+                "fingerprint": fingerprint,
                 "pieces": dict(old["pieces"]) if old else {}}
     for name, c in cases.items():
         atomic_write_text(out / "cases" / f"{name}.toml", c.source if c.source.endswith("\n") else c.source + "\n")

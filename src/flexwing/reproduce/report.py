@@ -110,7 +110,8 @@ def write_report(out: Path, manifest: dict, pieces, *, run_time_s: float, interr
     info = [("settings", "quick (coarse grids and meshes)" if manifest.get("quick") else "full"),
             ("date (UTC)", now), ("run time of this invocation", f"{run_time_s:.1f} s"),
             ("time of the pieces (wall clock, all runs of this folder)", f"{compute:.1f} s"),
-            ("CPU time of the pieces (BLAS limited to one thread)", f"{cpu:.1f} s")] + _versions()
+            ("CPU time of the pieces (BLAS limited to one thread)", f"{cpu:.1f} s"),
+            ("digest of flexwing's source and data files", manifest.get("source_digest", "?"))] + _versions()
     if interrupted:
         info.insert(0, ("state", "INTERRUPTED: the pieces below marked missing were not made"))
     parts.append("<table>" + "".join(f"<tr><th>{_esc(k)}</th><td>{_esc(v)}</td></tr>" for k, v in info) + "</table>")
