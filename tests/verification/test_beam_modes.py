@@ -124,3 +124,19 @@ def test_store_offset_couples_flap_and_twist_as_rayleigh_ritz_predicts():
     # Ritz values are upper bounds, close to the model (3-mode basis: within 2%)
     assert np.all(ritz >= f1 * (1 - 1e-4))
     assert np.allclose(ritz, f1, rtol=0.02)
+
+
+def test_modes_about_a_flying_equilibrium_are_in_vacuo():
+    # at 20 m/s the lift nearly cancels the weight (tip sag 8 mm): the in vacuo modes about that
+    # equilibrium are close to those of the undeformed wing (no aerodynamic stiffness in them)
+    from flexwing.analysis.static import solve_static
+    from flexwing.io.case_file import load_case, shipped_cases
+
+    case = load_case(shipped_cases()["tang_dowell_store"])
+    eq = solve_static(case, speed=20.0)
+    fly = solve_modes(case, n=5, about=eq)
+    rest = solve_modes(case, n=5, undeformed=True)
+    assert abs(eq.tip_displacement[2]) < 0.01
+    assert np.all(fly.frequencies_hz > 1.0)
+    assert np.allclose(fly.frequencies_hz, rest.frequencies_hz, rtol=0.02)
+    assert [m.kind for m in fly.modes] == [m.kind for m in rest.modes]

@@ -57,7 +57,9 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
     """The ``n`` lowest natural modes about the static equilibrium of the case.
 
     ``undeformed=True`` takes them about the reference (no prestress); ``about``
-    takes them about a given equilibrium (which must have converged).
+    takes them about a given equilibrium (which must have converged).  The modes are in vacuo:
+    at a flight speed the aerodynamic loads prestress the wing, but their stiffness and damping
+    are left to the aeroelastic eigenproblem (:mod:`flexwing.analysis.stability`).
     """
     from flexwing.errors import ConvergenceError
 
@@ -70,7 +72,10 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
         eq = about if about is not None else solve_static(case)
         if not eq.converged:
             raise ConvergenceError(f"the static equilibrium did not converge: {eq.message}", result=eq)
-        system = build_static_system(case, speed=eq.speed, linear_structure=eq.linear_structure, beam=eq.beam)
+        # in vacuo modes about the deformed wing: the prestress of the air is in the state, its
+        # stiffness is not (that belongs to the aeroelastic eigenproblem, analysis.stability)
+        system = build_static_system(case, speed=eq.speed, linear_structure=eq.linear_structure, beam=eq.beam,
+                                     aerodynamics=False)
         state = eq.state
         K = system.jacobian(state, 1.0)
     beam = system.beam
