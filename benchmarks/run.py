@@ -32,7 +32,9 @@ def main(argv=None) -> int:
 
 
 def _table(rows):
-    heads = ["benchmark", "value", "unit", "goal", "note"]
+    heads = []
+    for r in rows:  # the columns each bench returns, in order of first appearance
+        heads += [k for k in r if k not in heads]
     cells = [heads] + [[str(r.get(h, "")) if not isinstance(r.get(h), float) else f"{r[h]:.4g}" for h in heads]
                        for r in rows]
     w = [max(len(c[i]) for c in cells) for i in range(len(heads))]
