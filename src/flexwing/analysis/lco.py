@@ -195,15 +195,24 @@ class BifurcationResult:
 def bifurcation_sweep(case, speeds: Sequence[float], *, t_end: float, dt: float = 1e-3, model: str | None = None,
                       perturbation="tip-velocity=0.05", directions: Sequence[str] = ("up", "down"),
                       window: float = 0.4, keep_histories: bool = False,
-                      progress: Callable[[BifurcationPoint], None] | None = None, **simulate_options) -> BifurcationResult:
+                      progress: Callable[[BifurcationPoint], None] | None = None, out=None, resume: bool = False,
+                      **simulate_options) -> BifurcationResult:
     """LCO amplitude versus speed, up then down; each run starts from the previous final state.
 
     The first run starts from the static equilibrium; ``perturbation`` is added to the start of
     every run (keep it small: it only has to wake an instability).  A run that fails (no
     convergence: divergence or an unbounded response) is reported and the next speed starts
     again from its static equilibrium.
+
+    With ``out`` (a folder) every run is written as it goes into its own sub-folder
+    (:mod:`flexwing.io.history`) and ``bifurcation.json`` is rewritten (atomically) after each
+    finished run; ``resume=True`` reloads the finished runs, continues an interrupted one and
+    computes the rest, giving the same numbers as an uninterrupted sweep.
     """
+    from pathlib import Path
+
     from flexwing.analysis.transient import simulate
+    from flexwing.io.history import HistoryWriter, load_history, write_json
 
     speeds = np.asarray(speeds, float)
     if speeds.ndim != 1 or speeds.size < 1 or np.any(speeds <= 0):
@@ -212,7 +221,7 @@ def bifurcation_sweep(case, speeds: Sequence[float], *, t_end: float, dt: float 
         if d not in ("up", "down"):
             raise InputError("directions", f"unknown direction {d!r}", hint="up, down")
     up_speeds = np.sort(speeds)
-    out = {"up": [], "down": []}
+    points_of = {"up": [], "down": []}
     hists = []
     prev = None
     for d in directions:
@@ -220,14 +229,23 @@ def bifurcation_sweep(case, speeds: Sequence[float], *, t_end: float, dt: float 
         if d == "down" and "up" in directions and seq.size > 1:
             seq = seq[1:]  # the top speed was the up sweep's last run
         for U in seq:
-            h = simulate(case, speed=float(U), t_end=t_end, dt=dt, model=model, perturbation=perturbation,
-                         initial=prev, **simulate_options)
+            k = len(points_of["up"]) + len(points_of["down"])  # runs so far: names the run's folder
+            run_dir = None if out is None else Path(out) / f"{k:02d}_{d}_{U:g}"
+            if run_dir is not None and resume and (run_dir / "summary.json").exists():
+                h = load_history(run_dir)  # finished before the interruption
+            else:
+                writer = None if run_dir is None else HistoryWriter(run_dir)
+                h = simulate(case, speed=float(U), t_end=t_end, dt=dt, model=model, perturbation=perturbation,
+                             initial=prev, writer=writer, resume=resume, **simulate_options)
             lc = h.limit_cycle(window=window)
             p = BifurcationPoint(float(U), d, lc, h.converged, h.message)
-            out[d].append(p)
+            points_of[d].append(p)
             if keep_histories:
                 hists.append(h)
             prev = h if h.converged else None
+            if out is not None:
+                write_json(Path(out) / "bifurcation.json",
+                           BifurcationResult(tuple(points_of["up"]), tuple(points_of["down"])).as_dict())
             if progress is not None:
                 progress(p)
-    return BifurcationResult(tuple(out["up"]), tuple(out["down"]), tuple(hists))
+    return BifurcationResult(tuple(points_of["up"]), tuple(points_of["down"]), tuple(hists))

@@ -57,6 +57,8 @@ def register(sub) -> None:
     q.add_argument("--window", type=float, default=0.4, help="fraction of each run analysed (at its end), default 0.4")
     q.add_argument("--json", action="store_true")
     q.add_argument("--plot", metavar="FILE.png", help="draw the bifurcation diagram")
+    q.add_argument("--out", help="write every run (as it goes) and bifurcation.json into this folder")
+    q.add_argument("--resume", action="store_true", help="finish an interrupted sweep in --out, keeping finished runs")
     q.set_defaults(func=run_lco)
 
 
@@ -189,8 +191,11 @@ def run_lco(args) -> int:
     directions = {"up-down": ("up", "down"), "up": ("up",), "down": ("down",)}[args.direction]
     total = len(speeds) * len(directions) - (1 if len(directions) == 2 and len(speeds) > 1 else 0)
     with progress(total, "bifurcation sweep", enabled=not args.json) as advance:
+        if args.resume and not args.out:
+            raise InputError("--resume", "needs the folder of the interrupted sweep", hint="add --out DIR")
         res = bifurcation_sweep(case, speeds, t_end=args.t_end, dt=args.dt, model=args.model, perturbation=perturb,
-                                directions=directions, window=args.window, progress=lambda p: advance())
+                                directions=directions, window=args.window, progress=lambda p: advance(),
+                                out=args.out, resume=args.resume)
     doc = res.as_dict()
     if args.plot:
         plot_bifurcation(res, file=args.plot)
