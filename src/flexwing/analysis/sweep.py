@@ -9,8 +9,9 @@ Where the points run:
 
 - ``client=`` a ``dask.distributed.Client`` (any cluster) or a ``concurrent.futures.Executor``;
 - ``scheduler="tcp://host:8786"``: a running Dask scheduler (flexwing installed on its workers);
-- otherwise ``workers`` local processes (default: all cores): a Dask ``LocalCluster`` when the
-  ``cluster`` extra is installed, else a process pool; ``workers=1`` runs in this process.
+- otherwise ``workers`` local processes (default: all cores) in a process pool (lighter than a
+  Dask ``LocalCluster`` for one machine: about 1 ms per task against 4 ms, and no cluster to
+  start); ``workers=1`` runs in this process.  A ``LocalCluster`` is one ``client=`` away.
 
 Every backend gives the same numbers: each point is a pure function of its case.  A point whose
 analysis does not converge is marked failed and the sweep goes on.  With ``out=DIR`` each
@@ -733,7 +734,7 @@ class _Backend:
         self._close = []
 
     def describe(self, n_tasks: int) -> str:
-        """Where the points run, as a phrase: "on 2 local Dask workers"."""
+        """Where the points run, as a phrase: "on 2 local processes"."""
         if self.client is not None:
             return f"on the given {type(self.client).__name__}"
         if self.scheduler:
@@ -741,7 +742,7 @@ class _Backend:
         n = min(self.workers or local_cores(), n_tasks)
         if n <= 1:
             return "in this process"
-        return f"on {n} local {'Dask workers' if has_dask() else 'processes'}"
+        return f"on {n} local processes"
 
     def run(self, tasks: list[Task], analysis, prefix: str) -> Iterator[PointRecord]:
         if not tasks:
@@ -755,8 +756,6 @@ class _Backend:
         n = min(self.workers or local_cores(), len(tasks))
         if n == 1:
             return _run_serial(tasks, analysis)
-        if has_dask():
-            return _run_dask(self._local_cluster(n), tasks, analysis, prefix)
         pools = []
 
         def restart():
@@ -780,18 +779,6 @@ class _Backend:
                              hint="start one with `dask scheduler` and workers with `dask worker ADDRESS`") from None
         self._close.append(client.close)
         _check_workers(client, address)
-        return client
-
-    def _local_cluster(self, n: int):
-        import logging
-
-        from distributed import Client, LocalCluster
-
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None, silence_logs=logging.ERROR)
-        self._close.append(cluster.close)
-        client = Client(cluster)
-        self._close.append(client.close)
         return client
 
     def __enter__(self):
