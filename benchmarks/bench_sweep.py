@@ -148,12 +148,10 @@ def main():
     rows.append(dict(benchmark="per-task overhead, serial (bookkeeping only)",
                      value=1e3 * _overhead(tiny_serial, t_tiny_serial, 1), unit="ms", goal="",
                      note="grid, validation, result assembly"))
-    if has_dask:
-        t_cold, _ = _timed(lambda: sweep(case, vary, flutter, workers=WORKERS))
-        rows.append(dict(benchmark=f"`sweep(workers={WORKERS})` as a command runs it, cluster start included",
-                         value=t_cold, unit="s", goal="", note=f"speed-up {t_serial / t_cold:.2f}; "
-                                                               f"LocalCluster start alone {t_start:.2f} s"))
-    else:
+    t_cold, _ = _timed(lambda: sweep(case, vary, flutter, workers=WORKERS))
+    rows.append(dict(benchmark=f"`sweep(workers={WORKERS})` as the command runs it (process pool, start included)",
+                     value=t_cold, unit="s", goal=">= 1.8x serial", note=f"speed-up {t_serial / t_cold:.2f}"))
+    if not has_dask:
         rows.append(dict(benchmark="Dask", value=float("nan"), unit="", goal="",
                          note="not installed: pip install 'flexwing[cluster]'"))
     rows.append(dict(benchmark=f"control: {WORKERS} CPU-bound processes at once, speed-up", value=_machine_speed_up(),
