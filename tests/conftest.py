@@ -9,7 +9,7 @@ import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
-from factories import beam_case, tang_dowell  # noqa: E402,F401
+from factories import tang_dowell  # noqa: E402
 
 
 @pytest.fixture

@@ -4,7 +4,7 @@ the internal forces against the gradient of the strain energy, and objectivity."
 import numpy as np
 import pytest
 
-from factories import beam_case, tang_dowell, tip_load
+from factories import beam_case, tang_dowell
 from flexwing.analysis.system import StructuralSystem
 from flexwing.model import PointLoad, Store
 from flexwing.numerics import H, fd_jacobian

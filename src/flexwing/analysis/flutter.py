@@ -99,7 +99,6 @@ class _Evaluator:
         self._damping_cache = {}
 
     def equilibrium(self, U: float):
-        case = self.case
         if self.approach == "linear":
             return None
         if self.approach == "self-weight":

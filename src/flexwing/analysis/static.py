@@ -7,7 +7,6 @@ factor scales every load together (gravity, point loads and dynamic pressure).
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 from flexwing.analysis.newton import _Problem, solve_with_load_stepping
 from flexwing.analysis.system import StructuralSystem
