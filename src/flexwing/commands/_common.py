@@ -6,8 +6,6 @@ import json
 import math
 import sys
 from contextlib import contextmanager
-from pathlib import Path
-
 import numpy as np
 
 from flexwing.errors import InputError
@@ -18,16 +16,10 @@ def add_case_argument(parser) -> None:
 
 
 def load_case_arg(text: str):
-    from flexwing.io.case_file import load_case, shipped_cases
+    """A case file path or a shipped case's name (see :func:`flexwing.io.case_file.load_case`)."""
+    from flexwing.io.case_file import load_case
 
-    p = Path(text)
-    if p.exists():
-        return load_case(p)
-    shipped = shipped_cases()
-    if text in shipped:
-        return load_case(shipped[text])
-    raise InputError("CASE", f"no case file {text!r}", value=text,
-                     hint=f"give a path, or one of the shipped cases: {', '.join(sorted(shipped))}")
+    return load_case(text)
 
 
 def parse_range(text: str, key: str, *, minimum: float | None = None, integer: bool = False) -> np.ndarray:
