@@ -79,14 +79,9 @@ def main():
 
 
 if __name__ == "__main__":
-    rows = main()
-    heads = ["name", "value", "unit", "goal", "note"]
-    cells = [heads] + [[f"{r[k]:.4g}" if isinstance(r.get(k), float) else str(r.get(k, "")) for k in heads]
-                       for r in rows]
-    w = [max(len(c[i]) for c in cells) for i in range(len(heads))]
-    for k, c in enumerate(cells):
-        print("  ".join(x.ljust(wi) for x, wi in zip(c, w)))
-        if k == 0:
-            print("  ".join("-" * wi for wi in w))
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from run import _table  # the table printer of benchmarks/run.py
+
+    _table(main())
     print(f"\npython {sys.version.split()[0]}, numpy {np.__version__}, BLAS one thread; "
           f"{os.cpu_count()} cores visible, load average {os.getloadavg()[0]:.2f}")
