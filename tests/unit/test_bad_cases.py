@@ -127,6 +127,8 @@ CORPUS = [
     ("negative density", VALID + "[flight]\ndensity = -1.225\n", "flight.density", "must be >= 0"),
     ("root angle beyond 90 degrees", VALID + "[flight]\nroot_aoa_deg = 120\n", "flight.root_aoa_deg",
      "in [-90, 90] (deg)"),
+    ("built-in twist beyond 90 degrees", WING + sub(STATIONS, "mass = 0.15", "mass = 0.15\ntwist_deg = -95"),
+     "sections[2].twist_deg", "in [-90, 90] (deg)"),
     ("damping ratio of 1", VALID + "[damping]\nratios = [0.02, 0.02, 1.0]\n", "damping.ratios[2]",
      "must be in [0, 1)"),
     ("unknown aero model", VALID + '[aero]\nmodel = "Riso"\n', "aero.model", "did you mean `riso`?"),

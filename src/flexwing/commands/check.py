@@ -83,7 +83,8 @@ def summarise(case) -> dict:
         "straight": straight,
         "elements": wing.elements,
         "sections": [{"eta": s.eta, "chord": s.chord, "GJ": s.GJ, "EI_flap": s.EI_flap, "EI_lag": s.EI_lag,
-                      "mass": s.mass, "stiffness_matrix": s.stiffness is not None} for s in sections],
+                      "mass": s.mass, "twist_deg": s.twist_deg, "stiffness_matrix": s.stiffness is not None}
+                     for s in sections],
         "stores": [asdict(s) for s in case.stores],
         "loads": [asdict(ld) for ld in case.loads],
         "flight": asdict(case.flight),
@@ -109,6 +110,10 @@ def format_summary(s: dict, name: str, n_warnings: int) -> str:
             f"EI_lag {_g(first['EI_lag'])} N m^2, {_g(first['mass'])} kg/m")
     if any(x["stiffness_matrix"] for x in secs):
         sec += ", full stiffness matrix"
+    twists = [x["twist_deg"] for x in secs]
+    if any(twists):
+        sec += (f", built-in twist {_g(twists[0])} deg" if len(secs) == 1 else
+                ", built-in twist " + " / ".join(_g(t) for t in twists) + " deg")
     stores = "; ".join(f"{_g(st['mass'])} kg at eta {_g(st['eta'])}" for st in s["stores"]) or "none"
     loads = "; ".join(f"{'follower' if ld['follower'] else 'fixed'} F={list(ld['force'])} N "
                       f"M={list(ld['moment'])} N m at eta {_g(ld['eta'])}" for ld in s["loads"]) or "none"

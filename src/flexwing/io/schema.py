@@ -131,6 +131,9 @@ class SectionTable(Table):
                               unit="kg m", ge=0)
     inertia_lag: float = key("rotary inertia per unit length about the vertical axis, lag rotation", 0.0,
                              unit="kg m", ge=0)
+    twist_deg: float = key(
+        "built-in (jig) twist of the section about the reference line, nose-up, on top of the root angle of "
+        "attack; negative toward the tip is washout", 0.0, unit="deg", ge=-90, le=90)
     stiffness: Optional[Annotated[list[Row6], Field(min_length=6, max_length=6)]] = key(
         "full 6x6 section stiffness matrix, order [force e1 chordwise, e2 axial, e3 vertical, moment about e1 "
         "(flap bending), e2 (twist), e3 (lag bending)]; overrides EA, GA_*, GJ, EI_*", None,

@@ -35,6 +35,7 @@ class Section:
     inertia_flap: float = 0.0
     inertia_lag: float = 0.0
     stiffness: Optional[tuple[tuple[float, ...], ...]] = None
+    twist_deg: float = 0.0
     eta: float = 0.0
 
     @property

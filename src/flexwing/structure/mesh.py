@@ -9,7 +9,8 @@ e3, then moments about e1 (flap bending), e2 (twist), e3 (lag bending)) and its
 distributed inertia, which is lumped at the nodes as rigid bodies (mass ``m``,
 first moment ``S`` and inertia tensor ``J`` about the node, stored in the global
 frame of the reference configuration).  The whole reference configuration is
-pitched about the root by the root angle of attack.
+pitched about the root by the root angle of attack, and each element's section is
+turned nose-up about its own axis by the built-in twist at its midpoint.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ RIGID_FACTOR = 1.0e6
 
 _SECTION_FIELDS = (
     "chord", "elastic_axis", "mass_axis", "aero_center", "GJ", "EI_flap", "EI_lag", "mass",
-    "inertia_twist", "inertia_flap", "inertia_lag",
+    "inertia_twist", "inertia_flap", "inertia_lag", "twist_deg",
 )
 
 
@@ -137,6 +138,18 @@ def _distribute(lengths: np.ndarray, total: int) -> np.ndarray:
     return counts
 
 
+def _about_e2(angle: np.ndarray) -> np.ndarray:
+    """Rotations (n, 3, 3) about the local axis 2 by ``angle``: nose-up in a section frame."""
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros(angle.shape + (3, 3))
+    R[..., 0, 0] = c
+    R[..., 0, 2] = s
+    R[..., 2, 0] = -s
+    R[..., 2, 2] = c
+    R[..., 1, 1] = 1.0
+    return R
+
+
 def build_beam(case: Case) -> BeamModel:
     """Discretise the wing of ``case`` into two-node geometrically exact beam elements."""
     P = np.asarray(case.wing.reference_line, float)
@@ -168,10 +181,13 @@ def build_beam(case: Case) -> BeamModel:
     e3 /= np.linalg.norm(e3, axis=1)[:, None]
     e1 = np.cross(e2, e3)
     E = np.stack((e1, e2, e3), axis=-1)  # columns
-    E_quat = matrix_to_quat(E)
 
     eta_mid = 0.5 * (eta[1:] + eta[:-1])
     props = _interp_section(case.wing.sections, eta_mid)
+    # built-in twist: each element's section turns nose-up about its own e2 by the twist at its
+    # midpoint (a stepped twist, converging as h^2; the nodes are rigid joints between the steps)
+    E = E @ _about_e2(np.deg2rad(props["twist_deg"]))
+    E_quat = matrix_to_quat(E)
     C = _stiffness(case, eta_mid, props)
 
     # ---- lumped inertia: each half element is a rigid body attached to its node
