@@ -135,7 +135,31 @@ class SharpEdgedGust:
         return s_max >= 0.0
 
 
-Gust = OneMinusCosineGust | SharpEdgedGust
+@dataclass(frozen=True)
+class HarmonicGust:
+    """Vertical sine gust w0 sin(2 pi s / wavelength) for s >= 0 (it starts at its front); met at
+    the airspeed U, its frequency is U / wavelength."""
+
+    amplitude: float
+    wavelength: float  # m
+    start: float = 0.0
+    x0: float = 0.0
+
+    def __post_init__(self):
+        if not (self.wavelength > 0 and math.isfinite(self.wavelength)):
+            raise InputError("gust.wavelength", f"must be > 0, got {self.wavelength}", value=self.wavelength)
+        if not math.isfinite(self.amplitude):
+            raise InputError("gust.amplitude", "must be finite", value=self.amplitude)
+
+    def vertical(self, s):
+        s = np.asarray(s)
+        return np.where(s.real >= 0.0, self.amplitude * np.sin(2.0 * np.pi * s / self.wavelength), 0.0 * s)
+
+    def active(self, s_max: float, s_min: float) -> bool:
+        return s_max >= 0.0
+
+
+Gust = OneMinusCosineGust | SharpEdgedGust | HarmonicGust
 
 
 @dataclass(frozen=True)

@@ -558,7 +558,7 @@ def simulate(
 
     Starts from the static aeroelastic equilibrium at the speed (or ``initial``: the final
     state of an earlier :class:`TimeHistory`, or an :class:`InitialCondition`), plus
-    ``perturbation``; ``gusts`` (one or a sequence of :class:`OneMinusCosineGust` /
+    ``perturbation``; ``gusts`` (one or a sequence of :class:`OneMinusCosineGust`, :class:`HarmonicGust` or
     :class:`SharpEdgedGust`), ``root_pitch`` (:class:`HarmonicPitch`, :class:`MexicanHatPitch`,
     :class:`TabulatedPitch`) and ``speed_ramp`` excite it.  ``model`` overrides the case's
     aerodynamic model.  ``record_every`` keeps every k-th step.  ``progress(step, t)`` is

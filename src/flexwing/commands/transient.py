@@ -9,7 +9,7 @@ import numpy as np
 from flexwing.commands._common import add_case_argument, load_case_arg, parse_range, print_json, print_table, progress
 from flexwing.errors import ConvergenceError, InputError
 
-GUSTS = ("one-minus-cosine", "sharp-edged")
+GUSTS = ("one-minus-cosine", "sharp-edged", "harmonic")
 PITCH = ("harmonic", "mexican-hat")
 
 
@@ -25,7 +25,8 @@ def register(sub) -> None:
                         "mode=INDEX:AMPLITUDE_M (repeatable)")
     p.add_argument("--gust", choices=GUSTS, help="vertical gust travelling with the flow")
     p.add_argument("--gust-amplitude", type=float, default=1.0, help="gust velocity w0 (m/s, up), default 1")
-    p.add_argument("--gust-length", type=float, default=5.0, help="one-minus-cosine gust length (m), default 5")
+    p.add_argument("--gust-length", type=float, default=5.0,
+                   help="one-minus-cosine gust length, or the harmonic gust's wavelength (m), default 5")
     p.add_argument("--gust-start", type=float, default=0.0, help="time (s) the gust front passes x = 0, default 0")
     p.add_argument("--pitch", metavar="harmonic|mexican-hat|FILE.csv",
                    help="prescribed root pitch: harmonic, mexican-hat, or a CSV of (time s, angle deg)")
@@ -68,7 +69,7 @@ def register(sub) -> None:
 # ---- simulate ----------------------------------------------------------------------------------
 def _excitation(args):
     from flexwing.analysis.excitation import (
-        HarmonicPitch, MexicanHatPitch, OneMinusCosineGust, SharpEdgedGust, SpeedRamp, TabulatedPitch,
+        HarmonicGust, HarmonicPitch, MexicanHatPitch, OneMinusCosineGust, SharpEdgedGust, SpeedRamp, TabulatedPitch,
     )
 
     gusts = []
@@ -76,6 +77,8 @@ def _excitation(args):
         gusts.append(OneMinusCosineGust(args.gust_amplitude, args.gust_length, start=args.gust_start))
     elif args.gust == "sharp-edged":
         gusts.append(SharpEdgedGust(args.gust_amplitude, start=args.gust_start))
+    elif args.gust == "harmonic":
+        gusts.append(HarmonicGust(args.gust_amplitude, args.gust_length, start=args.gust_start))
     pitch = None
     if args.pitch == "harmonic":
         if not args.pitch_frequency_hz > 0:
