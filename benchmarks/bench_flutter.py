@@ -3,7 +3,8 @@
 
 Goal (issue): under 2 s each for the whole process on one core.  The same sweeps with the exact
 Theodorsen function (p-k method) are timed beside them, as a ratio to the state-space sweep.  Timings are the best of a
-few repeats; the machine is shared, so read them with a grain of salt.
+few repeats; the machine is shared, so read them with a grain of salt.  A gust frequency
+response (one equilibrium, 401 frequencies) is timed last.
 """
 
 from __future__ import annotations
@@ -48,6 +49,17 @@ def main():
         fs = "none" if rp.flutter_speed is None else f"{rp.flutter_speed:.2f} m/s"
         rows.append(dict(benchmark=f"{name}: the same sweep, exact Theodorsen (p-k)", value=tk, unit="s",
                          goal="(no goal)", note=f"flutter {fs}; {tk / t:.1f} x the state-space sweep"))
+    # gust frequency response: one equilibrium, 401 frequencies, rms in von Karman turbulence
+    from flexwing.analysis.gust_response import gust_response
+
+    case = load_case(shipped_cases()["tang_dowell_naca0012"])
+    kw = dict(speed=20.0, frequencies_hz=np.linspace(0.0, 40.0, 401))
+    tg = best(lambda: gust_response(case, **kw))
+    tt = best(lambda: gust_response(case, turbulence="von-karman", scale=50.0, **kw))
+    rows.append(dict(benchmark="tang_dowell_naca0012: gust response at 20 m/s, 401 frequencies", value=tg, unit="s",
+                     goal="(no goal)", note=f"{1e3 * tg / 401:.2f} ms per frequency with the equilibrium"))
+    rows.append(dict(benchmark="  the same with rms in von Karman turbulence", value=tt, unit="s", goal="(no goal)",
+                     note=f"{tt / tg:.1f} x without (its own integration grid)"))
     return rows
 
 

@@ -23,6 +23,7 @@ _LAZY = {
     "flutter_sweep": "flexwing.analysis.flutter",
     "modes_sweep": "flexwing.analysis.flutter",
     "simulate": "flexwing.analysis.transient",
+    "gust_response": "flexwing.analysis.gust_response",
     "load_polar": "flexwing.aero.polar",
     "run_section": "flexwing.analysis.section",
     "sweep": "flexwing.analysis.sweep",

@@ -17,6 +17,7 @@ COMMAND_MODULES = (
     "aero",
     "aeroelastic",
     "transient",
+    "gust",
     "reproduce",
     "sweep",
     "plotting",

@@ -29,6 +29,7 @@ import scipy.sparse as sp
 from flexwing.analysis.modal import mass_matrix
 from flexwing.analysis.system import StructuralSystem
 from flexwing.coupling import StripTheory
+from flexwing.errors import InputError
 from flexwing.numerics import ColouredPattern, cs_jacobian
 
 
@@ -97,8 +98,10 @@ class AeroelasticOperator:
         kin = self.strips.kinematics(state)
         return np.asarray(self.model.steady_state(kin.inp)).real
 
-    def residual(self, state, X_eq, z):
-        """[r_s; X'] at the perturbation z (..., 2 n_free + n_aero); leading axes batch."""
+    def residual(self, state, X_eq, z, gust=None):
+        """[r_s; X'] at the perturbation z (..., 2 n_free + n_aero); leading axes batch.
+
+        ``gust`` (..., n_elem): a vertical air velocity (m/s, up) at each strip."""
         st = self.structure
         nf = st.n_free
         batch = z.shape[:-1]
@@ -108,7 +111,13 @@ class AeroelasticOperator:
         out_X = None
         if self.strips is not None:
             X = X_eq + z[..., 2 * nf:].reshape(batch + X_eq.shape) if self.n_s else None
-            f, dX, _, _ = self.strips.evaluate(s, vv[..., :3], vv[..., 3:], X)
+            air = None
+            if gust is not None:
+                def air(pos, w=gust):
+                    out = np.zeros(np.broadcast_shapes(pos.shape, w.shape + (3,)), dtype=complex)
+                    out[..., 2] = w
+                    return out
+            f, dX, _, _ = self.strips.evaluate(s, vv[..., :3], vv[..., 3:], X, gust=air)
             r = r - f
             if self.n_s:
                 out_X = dX.reshape(batch + (-1,))
@@ -153,6 +162,25 @@ class AeroelasticOperator:
         B = np.eye(n)
         B[nf:2 * nf, nf:2 * nf] = M
         return LinearSystem(A, B, nf, na, K, M, basis)
+
+
+    def gust_input(self, state, lin: LinearSystem) -> np.ndarray:
+        """The input matrix of strip gusts: B y' = A y + F w, w (n_elem,) the vertical gust
+        velocity at each strip's three-quarter chord, F (n, n_elem) by complex step."""
+        from flexwing.numerics import H
+
+        if self.strips is None:
+            raise InputError("speed", "a gust response needs aerodynamics (speed > 0)", value=self.speed)
+        X_eq = self.steady_states(state)
+        n_e = self.beam.n_elem
+        nq = self.structure.n_free
+        z = np.zeros((n_e, 2 * nq + X_eq.size))
+        J = self.residual(state, X_eq, z, gust=1j * H * np.eye(n_e)).imag.T / H  # (n_rows, n_elem)
+        F_q, F_X = -J[:nq], J[nq:]  # M v' = -r  and  X' = G
+        if lin.basis is not None:
+            F_q = lin.basis.T @ F_q
+        nf = lin.n_free
+        return np.concatenate((np.zeros((nf, n_e)), F_q, F_X), axis=0)
 
 
 def modal_basis(K_struct: np.ndarray, M: np.ndarray, n: int):

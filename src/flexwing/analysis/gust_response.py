@@ -1,0 +1,256 @@
+"""Gust frequency response about an equilibrium, and the response to continuous turbulence.
+
+The linearised aeroelastic system of the flutter analysis (:mod:`flexwing.analysis.stability`),
+now with the gust as an input:
+
+    B y' = A y + F w,      w_e(t) = w_hat exp(i omega (t - x_e / U))
+
+``w_e`` is the vertical gust velocity at strip e's three-quarter chord, at the chordwise
+station ``x_e`` of the equilibrium: a sine wave frozen in the air and carried past the wing at
+the airspeed U (uniform along the span: one-dimensional turbulence, as the certification
+gust analyses assume).  ``F`` is the derivative of the same residual with respect to the strip
+gusts, by complex step.  For each frequency
+
+    y_hat = (i omega B - A)^-1 F phi(omega),   phi_e = exp(-i omega x_e / U)
+
+and an output (a linear functional of the structural part) is ``H(omega) = c . y_hat``: per
+1 m/s of gust amplitude.  The gust enters each strip as an angle of attack at its
+three-quarter chord, so its lift builds up through the model's circulatory lag states
+(Wagner's function in Jones' form, or the Risø model's), not Küssner's function.
+
+For continuous turbulence of one-sided velocity spectrum Phi_w(omega) (von Kármán or Dryden,
+scale L and rms sigma_w), an output's rms is  sigma_y = (int |H|^2 Phi_w domega)^1/2  from 0 to the
+top of the frequency grid, its ratio to sigma_w is A-bar, and Rice's characteristic frequency
+is N0 = (int omega^2 |H|^2 Phi_w / int |H|^2 Phi_w)^1/2 / 2 pi (EASA CS-25.341(b); Hoblit,
+*Gust Loads on Aircraft*, 1988).  The share of sigma_w^2 below the top frequency is reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.integrate import trapezoid
+
+from flexwing.errors import InputError
+from flexwing.model import Case
+
+TURBULENCE = ("von-karman", "dryden")
+
+#: output name -> (unit per 1 m/s of gust, description)
+OUTPUTS = {
+    "tip_uz": ("m/(m/s)", "tip vertical displacement"),
+    "tip_twist": ("deg/(m/s)", "tip elastic twist, nose-up"),
+    "root_flap_moment": ("N m/(m/s)", "flap bending moment at the root element, tip-up positive"),
+    "root_torque": ("N m/(m/s)", "torque at the root element, nose-up positive"),
+    "root_lag_moment": ("N m/(m/s)", "lag bending moment at the root element"),
+}
+
+
+def gust_spectrum(kind: str, omega, *, speed: float, sigma: float, scale: float) -> np.ndarray:
+    """One-sided spectrum (m^2/s^2 per rad/s) of the vertical gust velocity met at ``speed``.
+
+    von Kármán:  Phi(omega) = sigma^2 L/(pi U) (1 + 8/3 (1.339 L omega/U)^2) / (1 + (1.339 L omega/U)^2)^(11/6)
+    Dryden:      Phi(omega) = sigma^2 L/(pi U) (1 + 3 (L omega/U)^2) / (1 + (L omega/U)^2)^2
+    Both integrate to sigma^2 over 0 <= omega < infinity."""
+    if kind not in TURBULENCE:
+        raise InputError("turbulence", f"unknown turbulence spectrum {kind!r}", value=kind,
+                         hint="allowed: " + ", ".join(TURBULENCE))
+    for name, v in (("sigma", sigma), ("scale", scale), ("speed", speed)):
+        if not (np.isfinite(v) and v > 0):
+            raise InputError(name, f"must be a finite number > 0, got {v!r}", value=v)
+    x = scale * np.asarray(omega, float) / speed
+    base = sigma**2 * scale / (np.pi * speed)
+    if kind == "von-karman":
+        a = (1.339 * x) ** 2
+        return base * (1.0 + 8.0 / 3.0 * a) / (1.0 + a) ** (11.0 / 6.0)
+    return base * (1.0 + 3.0 * x * x) / (1.0 + x * x) ** 2
+
+
+@dataclass(frozen=True, eq=False)
+class Turbulence:
+    kind: str
+    sigma: float  # m/s
+    scale: float  # m
+    variance_fraction: float  # share of sigma^2 inside the frequency grid
+    rms: dict  # output -> rms response
+    a_bar: dict  # output -> rms response / sigma
+    n0_hz: dict  # output -> characteristic frequency (Hz)
+    psd: dict  # output -> one-sided response spectrum per Hz on the grid
+
+
+@dataclass(frozen=True, eq=False)
+class GustResponse:
+    case: Case
+    speed: float
+    approach: str
+    model: str
+    frequencies_hz: np.ndarray
+    H: dict  # output -> complex response per 1 m/s of gust, on the frequency grid
+    poles: np.ndarray  # eigenvalues of the linear system (rad/s), the least damped first
+    equilibrium: object | None = None
+    turbulence: Optional[Turbulence] = None
+    units: dict = field(default_factory=lambda: {k: v[0] for k, v in OUTPUTS.items()})
+
+    def magnitude(self, name: str) -> np.ndarray:
+        return np.abs(self.H[name])
+
+    def phase_deg(self, name: str) -> np.ndarray:
+        return np.rad2deg(np.angle(self.H[name]))
+
+
+def _output_rows(beam, state, n_free: int) -> dict[str, np.ndarray]:
+    """Each output as a row over the free nodal DOFs (translations, spins of nodes 1..n-1)."""
+    from flexwing.numerics import H
+    from flexwing.structure.beam import kinematics
+    from flexwing.structure.rotations import quat_to_matrix
+
+    rows = {k: np.zeros(n_free) for k in OUTPUTS}
+    tip = 6 * (beam.n_node - 2)  # first DOF of the tip node among the free ones
+    rows["tip_uz"][tip + 2] = 1.0
+    e = beam.n_elem - 1
+    span_axis = (quat_to_matrix(np.asarray(state.p[-1]).real) @ beam.E[e])[:, 1]
+    rows["tip_twist"][tip + 3:tip + 6] = np.rad2deg(span_axis)
+    # root element stress resultants: they depend on node 1 only (node 0 is clamped)
+    delta = np.zeros((6, beam.n_node, 6), complex)
+    delta[np.arange(6), 1, np.arange(6)] = 1j * H
+    k = kinematics(beam, state.perturbed(delta))
+    strain = np.concatenate((k.Gamma[:, 0, :].imag, k.kappa[:, 0, :].imag), axis=1) / H  # (6 dof, 6 strain)
+    resultants = beam.C[0] @ strain.T  # (6 resultant, 6 dof)
+    for name, i in (("root_flap_moment", 3), ("root_torque", 4), ("root_lag_moment", 5)):
+        rows[name][:6] = resultants[i]
+    return rows
+
+
+def _strip_stations(beam, strips, state) -> np.ndarray:
+    """Chordwise (x) station of every strip's three-quarter chord at the equilibrium."""
+    from flexwing.structure.beam import kinematics
+
+    k = kinematics(beam, state)
+    x_m = 0.5 * (state.x[:-1] + state.x[1:]).real
+    return (x_m + strips.a_34[:, None] * k.Lambda_m[:, :, 0].real)[:, 0]
+
+
+def gust_response(
+    case: Case,
+    *,
+    speed: float,
+    frequencies_hz=None,
+    approach: str = "nonlinear",
+    u0: float | None = None,
+    model: str | None = None,
+    n_basis: int | None = 30,
+    turbulence: str | None = None,
+    sigma: float = 1.0,
+    scale: float = 762.0,
+) -> GustResponse:
+    """Frequency response of the wing at ``speed`` to a vertical sine gust, per 1 m/s.
+
+    ``frequencies_hz``: the grid (Hz, increasing, from 0 or above); by default 401 points from 0
+    to 1.5 times the sixth lowest aeroelastic frequency (:func:`auto_top_frequency`).
+
+    The linearisation is that of :func:`flexwing.analysis.flutter.flutter_sweep` for
+    ``approach`` (``nonlinear``: about the static aeroelastic equilibrium at this speed).  With
+    ``turbulence`` (``von-karman`` or ``dryden``, rms ``sigma`` m/s, scale ``scale`` m) the
+    rms responses, A-bar and N0 are integrated from 0 to the top of ``frequencies_hz`` (on a grid
+    refined at low frequency and across the resonances)."""
+    from flexwing.analysis.flutter import GROWTH_TOL, _Evaluator
+    from flexwing.analysis.stability import AeroelasticOperator, eigen
+    from flexwing.numerics import blas_threads
+
+    f = None if frequencies_hz is None else np.asarray(frequencies_hz, float)
+    if f is not None and (f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0) or f[0] < 0
+                          or not np.all(np.isfinite(f))):
+        raise InputError("frequencies", "need at least two increasing, finite frequencies >= 0 (Hz)",
+                         value=f.tolist() if f.ndim == 1 else f)
+    if not (np.isfinite(speed) and speed > 0):
+        raise InputError("speed", f"a gust response needs a speed > 0 (m/s), got {speed!r}", value=speed)
+    if case.flight.density <= 0:
+        raise InputError("flight.density", "a gust response needs air (density > 0)", value=case.flight.density)
+    if turbulence is not None:
+        gust_spectrum(turbulence, 0.0, speed=speed, sigma=sigma, scale=scale)  # validates the arguments
+    with blas_threads(1):
+        ev = _Evaluator(case, approach, u0, model, n_modes=8, n_basis=n_basis)
+        eq = ev.equilibrium(float(speed))
+        state, _, M, P, _, C, _ = ev.structure_about(eq)
+        op = AeroelasticOperator(case, ev.beam, ev.model, speed=float(speed), gravity=ev.gravity)
+        lin = op.linearise(state, basis=P, M=M, damping_reduced=C) if P is not None else \
+            op.linearise(state, damping=C, M=M)
+        e = eigen(lin, float(speed))
+        unstable = e.values.real > GROWTH_TOL * np.maximum(np.abs(e.values), 1.0)
+        if np.any(unstable):
+            worst = e.values[unstable][np.argmax(e.values[unstable].real)]
+            raise InputError("speed", f"the wing is unstable at {speed:g} m/s (eigenvalue {worst.real:.4g} "
+                             f"{worst.imag:+.4g}i 1/s): past flutter or divergence no steady response exists",
+                             value=speed, hint="choose a speed below the flutter and divergence speeds")
+        if f is None:
+            f = np.linspace(0.0, auto_top_frequency(e.values), 401)
+        F = op.gust_input(state, lin)
+        x34 = _strip_stations(ev.beam, op.strips, state)
+        rows = _output_rows(ev.beam, state, op.structure.n_free)
+        nf = lin.n_free
+        Cout = np.array([rows[k] for k in OUTPUTS])
+        if lin.basis is not None:
+            Cout = Cout @ lin.basis
+        omega = 2 * np.pi * f
+
+        def respond(omegas):
+            out = np.empty((len(OUTPUTS), omegas.size), complex)
+            for j, w in enumerate(omegas):
+                Z = 1j * w * lin.B - lin.A
+                # equilibrated (rows, then columns): a stiff wing's blocks differ by many decades
+                r = 1.0 / np.max(np.abs(Z), axis=1)
+                c = 1.0 / np.max(np.abs(Z * r[:, None]), axis=0)
+                u = sla.solve(Z * r[:, None] * c[None, :], r * (F @ np.exp(-1j * w * x34 / speed)))
+                out[:, j] = Cout @ (c * u)[:nf]
+            return out
+
+        Hmat = respond(omega)
+        turb = None
+        if turbulence is not None:
+            w_int = _integration_grid(omega, e.values, speed / scale)
+            H_int = respond(w_int)
+            turb = _turbulence({k: H_int[i] for i, k in enumerate(OUTPUTS)}, w_int, turbulence, speed, sigma,
+                               scale, {k: Hmat[i] for i, k in enumerate(OUTPUTS)}, omega)
+    H = {k: Hmat[i] for i, k in enumerate(OUTPUTS)}
+    order = np.argsort(-e.values.real)
+    return GustResponse(case, float(speed), approach, model or case.aero.model, f, H, e.values[order], eq, turb)
+
+
+def auto_top_frequency(poles: np.ndarray, n: int = 6) -> float:
+    """1.5 times the ``n``-th lowest oscillatory frequency (Hz) among ``poles`` (rad/s)."""
+    w = np.sort(poles.imag[poles.imag > 1e-6 * np.maximum(np.abs(poles), 1.0)])  # one of each pair
+    if w.size == 0:
+        return 10.0
+    return float(1.5 * w[min(n, w.size) - 1] / (2 * np.pi))
+
+
+def _integration_grid(omega: np.ndarray, poles: np.ndarray, u_over_l: float) -> np.ndarray:
+    """Frequencies (rad/s) for the turbulence integrals, from 0 to the grid's top: the user's
+    grid, a geometric grid down to where the gust spectrum is flat (1e-3 U/L) and a fine
+    comb across every resonance peak in range (half-power width 2 |Re s|)."""
+    top = omega[-1]
+    parts = [omega, [0.0], np.geomspace(1e-3 * u_over_l, top, 400)]
+    for s in poles:
+        if 0 < abs(s.imag) <= top:
+            parts.append(abs(s.imag) + abs(s.real) * np.linspace(-8.0, 8.0, 33))
+    w = np.unique(np.concatenate(parts))
+    return w[(w >= 0) & (w <= top)]
+
+
+def _turbulence(H: dict, omega: np.ndarray, kind: str, speed: float, sigma: float, scale: float,
+                H_grid: dict, omega_grid: np.ndarray) -> Turbulence:
+    phi = gust_spectrum(kind, omega, speed=speed, sigma=sigma, scale=scale)
+    phi_grid = gust_spectrum(kind, omega_grid, speed=speed, sigma=sigma, scale=scale)
+    covered = float(trapezoid(phi, omega)) / sigma**2
+    rms, a_bar, n0, psd = {}, {}, {}, {}
+    for k, h in H.items():
+        s = np.abs(h) ** 2 * phi
+        var = float(trapezoid(s, omega))
+        rms[k] = float(np.sqrt(var))
+        a_bar[k] = rms[k] / sigma
+        n0[k] = float(np.sqrt(trapezoid(omega**2 * s, omega) / var) / (2 * np.pi)) if var > 0 else 0.0
+        psd[k] = 2 * np.pi * np.abs(H_grid[k]) ** 2 * phi_grid  # per Hz, on the user's grid
+    return Turbulence(kind, float(sigma), float(scale), covered, rms, a_bar, n0, psd)

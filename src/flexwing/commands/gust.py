@@ -1,0 +1,119 @@
+"""``flexwing gust``: frequency response to a vertical sine gust, and rms responses in turbulence."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flexwing.commands._common import add_case_argument, load_case_arg, parse_range, print_json, print_table
+from flexwing.errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("gust", help="gust frequency response about the equilibrium; rms responses in turbulence")
+    add_case_argument(p)
+    p.add_argument("--speed", type=float, help="airspeed (m/s); default: the case's flight.speed")
+    p.add_argument("--frequencies", help="frequency grid start:stop:count (Hz); default 401 points from 0 to "
+                                         "1.5 times the sixth lowest aeroelastic frequency")
+    p.add_argument("--approach", default="nonlinear", choices=["linear", "self-weight", "nonlinear", "incremental"],
+                   help="equilibrium of the linearisation, as for flutter (default nonlinear)")
+    p.add_argument("--u0", type=float, help="prestress speed U0 (m/s) of the incremental approach")
+    p.add_argument("--model", choices=["steady", "quasi-steady", "wagner", "riso"],
+                   help="aerodynamic model (default: the case's [aero] model)")
+    p.add_argument("--turbulence", choices=["von-karman", "dryden"],
+                   help="continuous turbulence spectrum: rms responses, A-bar and N0")
+    p.add_argument("--sigma", type=float, default=1.0, help="rms vertical gust velocity (m/s), default 1")
+    p.add_argument("--scale", type=float, default=762.0, help="turbulence scale length L (m), default 762")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", help="write gust.json, gust.csv and gust.case.toml into this folder")
+    p.add_argument("--plot", metavar="FILE.png", help="Bode plot (and FILE_psd.png with --turbulence)")
+    p.set_defaults(func=run_gust)
+
+
+def gust_document(res) -> dict:
+    from flexwing.analysis.gust_response import OUTPUTS
+
+    f = res.frequencies_hz
+    outputs = {}
+    for name, (unit, description) in OUTPUTS.items():
+        mag = res.magnitude(name)
+        k = int(np.argmax(mag))
+        outputs[name] = {"unit": unit, "description": description, "magnitude": mag, "phase_deg": res.phase_deg(name),
+                         "peak": float(mag[k]), "peak_frequency_hz": float(f[k])}
+    t = res.turbulence
+    turb = None if t is None else {"kind": t.kind, "sigma": t.sigma, "scale": t.scale,
+                                   "variance_fraction": t.variance_fraction, "rms": t.rms, "a_bar": t.a_bar,
+                                   "n0_hz": t.n0_hz}
+    poles = res.poles[res.poles.imag >= 0]
+    return {"speed": res.speed, "approach": res.approach, "model": res.model, "frequency_hz": f,
+            "outputs": outputs, "turbulence": turb,
+            "poles": [[float(s.real), float(s.imag)] for s in poles[:12]]}
+
+
+def _csv(res) -> str:
+    from flexwing.analysis.gust_response import OUTPUTS
+
+    head = ["frequency_hz"]
+    cols = [res.frequencies_hz]
+    for name, (unit, _) in OUTPUTS.items():
+        head += [f"{name}_magnitude [{unit}]", f"{name}_phase_deg"]
+        cols += [res.magnitude(name), res.phase_deg(name)]
+    rows = np.stack(cols, axis=1)
+    return ",".join(head) + "\n" + "\n".join(",".join(f"{v:.9g}" for v in r) for r in rows) + "\n"
+
+
+def run_gust(args) -> int:
+    from flexwing.analysis.gust_response import OUTPUTS, gust_response
+
+    case = load_case_arg(args)
+    speed = case.flight.speed if args.speed is None else args.speed
+    if not speed > 0:
+        raise InputError("--speed", f"a gust response needs a speed > 0 (m/s), got {speed:g}", value=speed,
+                         hint="give --speed or set flight.speed in the case")
+    if args.approach == "incremental" and args.u0 is None:
+        raise InputError("--u0", "the incremental approach needs the prestress speed", hint="e.g. --u0 20")
+    freqs = None if args.frequencies is None else parse_range(args.frequencies, "--frequencies", minimum=0.0)
+    if freqs is not None and (freqs.size < 2 or np.any(np.diff(freqs) <= 0)):
+        raise InputError("--frequencies", f"need at least two increasing frequencies, got {args.frequencies!r}",
+                         value=args.frequencies, hint="start:stop:count with start < stop and count >= 2")
+    res = gust_response(case, speed=speed, frequencies_hz=freqs, approach=args.approach, u0=args.u0,
+                        model=args.model, turbulence=args.turbulence, sigma=args.sigma, scale=args.scale)
+    doc = gust_document(res)
+    if args.out:
+        from pathlib import Path
+
+        from flexwing.io.atomic import write_text
+        from flexwing.io.results import write_result
+
+        write_result(args.out, "gust", doc, case=case)
+        write_text(Path(args.out) / "gust.csv", _csv(res))
+    if args.plot:
+        from pathlib import Path
+
+        from flexwing.plot.gust import plot_gust_psd, plot_gust_response
+
+        plot_gust_response(res, file=args.plot, case=case)
+        if res.turbulence is not None:
+            p = Path(args.plot)
+            plot_gust_psd(res, file=p.with_name(p.stem + "_psd" + p.suffix), case=case)
+    if args.json:
+        print_json(doc)
+        return 0
+    f = res.frequencies_hz
+    title = (f"{case.title or args.case}: gust response at U = {speed:g} m/s ({args.approach} equilibrium, "
+             f"{res.model}), per 1 m/s of vertical gust, {f[0]:g}-{f[-1]:g} Hz")
+    rows = []
+    t = res.turbulence
+    for name, (unit, _) in OUTPUTS.items():
+        o = doc["outputs"][name]
+        row = [name, unit, float(np.abs(res.H[name][0])), o["peak"], o["peak_frequency_hz"]]
+        if t is not None:
+            row += [t.rms[name], t.n0_hz[name]]
+        rows.append(row)
+    head = ["output", "unit", f"|H| at {f[0]:g} Hz", "peak |H|", "at (Hz)"]
+    if t is not None:
+        head += [f"rms (sigma {t.sigma:g} m/s)", "N0 (Hz)"]
+    print_table(head, rows, title=title)
+    if t is not None:
+        print(f"  turbulence: {t.kind}, L = {t.scale:g} m; the grid holds {100 * t.variance_fraction:.1f} % "
+              "of the gust variance")
+    return 0
