@@ -40,6 +40,21 @@ def test_simulate_json_keys_and_values(tmp_path, capsys):
     assert png.stat().st_size > 1000
 
 
+def test_simulate_harmonic_gust_moves_the_wing_once_its_front_arrives(tmp_path, capsys):
+    # a 0.5 m/s sine gust of wavelength 2 m met at 20 m/s (10 Hz) whose front passes the root at
+    # 0.02 s: the wing stays at its equilibrium until then and moves after
+    case = _coarse(tmp_path)
+    rc = main(["simulate", case, "--speed", "20", "--t-end", "0.05", "--dt", "0.005", "--gust", "harmonic",
+               "--gust-amplitude", "0.5", "--gust-length", "2", "--gust-start", "0.02", "--json"])
+    assert rc == 0
+    doc = json.loads(capsys.readouterr().out)
+    t, uz = np.array(doc["t"]), np.array(doc["tip_displacement"])[:, 2]
+    assert np.all(np.abs(uz[t <= 0.02] - uz[0]) < 1e-9)
+    assert abs(uz[-1] - uz[0]) > 1e-5
+    assert main(["simulate", case, "--t-end", "0.1", "--gust", "harmonic", "--gust-length", "0"]) == 2
+    assert "wavelength" in capsys.readouterr().err
+
+
 def test_simulate_bad_input_exits_2(tmp_path, capsys):
     case = _coarse(tmp_path)
     assert main(["simulate", case, "--t-end", "0.1", "--dt", "-1"]) == 2
