@@ -19,6 +19,8 @@ References and reasons for the tolerances:
   5 s it is below 0.5 % of the forced response.  Tolerance 2 % in magnitude, 2 deg in phase.
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -115,3 +117,14 @@ def test_rms_response_is_independent_of_the_output_grid():
     for k in ("tip_uz", "root_flap_moment", "tip_twist"):
         assert coarse.rms[k] == pytest.approx(fine.rms[k], rel=5e-3)
     assert 0.9 < fine.variance_fraction < 1.0
+
+
+def test_an_undamped_mode_makes_the_turbulence_response_unbounded_and_says_so():
+    # Patil's wing has no structural damping and no drag: its lag mode is undamped (damping
+    # ratio 0 to round-off), so the rms in turbulence does not exist; with damping it does
+    case = load_case(shipped_cases()["patil"])
+    with pytest.raises(InputError, match="no damping"):
+        gust_response(case, speed=20.0, frequencies_hz=np.linspace(0, 10, 11), turbulence="von-karman")
+    damped = replace(case, damping=replace(case.damping, ratios=(0.01,) * 6))
+    r = gust_response(damped, speed=20.0, frequencies_hz=np.linspace(0, 10, 11), turbulence="von-karman")
+    assert np.isfinite(r.turbulence.rms["root_lag_moment"])

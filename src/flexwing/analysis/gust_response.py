@@ -38,6 +38,8 @@ from flexwing.errors import InputError
 from flexwing.model import Case
 
 TURBULENCE = ("von-karman", "dryden")
+#: damping ratio below which a mode counts as undamped (its turbulence response is unbounded)
+UNDAMPED = 1e-6
 
 #: output name -> (unit per 1 m/s of gust, description)
 OUTPUTS = {
@@ -210,6 +212,15 @@ def gust_response(
         Hmat = respond(omega)
         turb = None
         if turbulence is not None:
+            zeta = -e.values.real / np.maximum(np.abs(e.values), 1e-300)
+            undamped = (e.values.imag > 0) & (e.values.imag <= omega[-1]) & (zeta < UNDAMPED)
+            if np.any(undamped):
+                s0 = e.values[undamped][0]
+                raise InputError("turbulence", f"a mode at {s0.imag / (2 * np.pi):.4g} Hz has no damping (damping "
+                                 f"ratio {zeta[undamped][0]:.2g}) at {speed:g} m/s: its response to turbulence is "
+                                 "unbounded", value=turbulence,
+                                 hint="give the case structural damping (damping.ratios, or flap_ratio / lag_ratio / "
+                                      "twist_ratio), or end the frequency grid below that mode")
             w_int = _integration_grid(omega, e.values, speed / scale)
             H_int = respond(w_int)
             turb = _turbulence({k: H_int[i] for i, k in enumerate(OUTPUTS)}, w_int, turbulence, speed, sigma,
