@@ -35,14 +35,59 @@ from flexwing.structure.mesh import BeamModel
 from flexwing.structure.rotations import cross, dot
 
 
-def make_aero_model(case: Case, model_name: str | None = None):
-    """The case's aerodynamic model object and its polar."""
-    from flexwing.aero.models import make_model
+def make_aero_model(case: Case, model_name: str | None = None, beam: BeamModel | None = None):
+    """The case's aerodynamic model object and its polar.
+
+    When stations of ``[[sections]]`` name their own airfoils, each strip (element of ``beam``,
+    built from the case if not given) takes the polar blended linearly between the two stations
+    around its midpoint, and the model is a :class:`~flexwing.aero.models.SpanwiseModel`; its
+    ``polar`` then answers strip by strip."""
+    from flexwing.aero.models import SpanwiseModel, make_model
     from flexwing.aero.polar import load_polar
 
-    polar = load_polar(case.aero.airfoil)
     name = model_name or case.aero.model
-    return make_model(name, polar, **dict(case.aero.constants)), polar
+    constants = dict(case.aero.constants)
+    secs = case.wing.sections
+    if not any(s.airfoil is not None for s in secs):
+        polar = load_polar(case.aero.airfoil)
+        return make_model(name, polar, **constants), polar
+    polars = _strip_polars(case, beam)
+    unique = list(dict.fromkeys(polars))  # in span order, by identity
+    group = np.array([unique.index(p) for p in polars])
+    if len(unique) == 1:
+        return make_model(name, unique[0], **constants), unique[0]
+    model = SpanwiseModel([make_model(name, p, **constants) for p in unique], group)
+    return model, model.polar
+
+
+def _strip_polars(case: Case, beam: BeamModel | None):
+    """The polar of every strip: blended between the stations around the element's midpoint."""
+    from flexwing.aero.polar import blend_polars, load_polar
+    from flexwing.errors import InputError
+    from flexwing.structure.mesh import build_beam
+
+    beam = beam if beam is not None else build_beam(case)
+    secs = case.wing.sections
+    names = [s.airfoil if s.airfoil is not None else case.aero.airfoil for s in secs]
+    loaded = []
+    for i, n in enumerate(names):
+        try:
+            loaded.append(load_polar(n))
+        except InputError as exc:
+            key = f"sections[{i}].airfoil" if secs[i].airfoil is not None else "aero.airfoil"
+            raise InputError(key, exc.message, value=n, hint=exc.hint) from None
+    st = np.array([s.eta for s in secs])
+    eta_mid = 0.5 * (beam.eta[1:] + beam.eta[:-1])
+    out = []
+    for em in eta_mid:
+        k = int(np.clip(np.searchsorted(st, em, side="right") - 1, 0, len(st) - 2))
+        w = (em - st[k]) / (st[k + 1] - st[k])
+        a, b = loaded[k], loaded[k + 1]
+        try:
+            out.append(a if names[k] == names[k + 1] else blend_polars(a, b, float(np.clip(w, 0.0, 1.0))))
+        except InputError as exc:
+            raise InputError(f"sections[{k + 1}].airfoil", exc.message, value=names[k + 1], hint=exc.hint) from None
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,7 +236,7 @@ class StaticAeroLoads:
 
     def __init__(self, case: Case, beam: BeamModel, speed: float, model_name: str = "steady", *,
                  linear: bool = False):
-        model, self.polar = make_aero_model(case, model_name)
+        model, self.polar = make_aero_model(case, model_name, beam)
         self.strips = StripTheory(case, beam, model, speed=speed)
         self.linear = linear
         if linear:  # spanwise axis at each node of the reference (mean of the adjacent elements)

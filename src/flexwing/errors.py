@@ -22,6 +22,7 @@ class InputError(FlexwingError, ValueError):
 
     def __init__(self, key: str, message: str, *, value=None, hint: str | None = None):
         self.key = key
+        self.message = message
         self.value = value
         self.hint = hint
         text = f"{key}: {message}"

@@ -129,6 +129,8 @@ CORPUS = [
      "in [-90, 90] (deg)"),
     ("built-in twist beyond 90 degrees", WING + sub(STATIONS, "mass = 0.15", "mass = 0.15\ntwist_deg = -95"),
      "sections[2].twist_deg", "in [-90, 90] (deg)"),
+    ("station airfoil file missing", WING + sub(STATIONS, "mass = 0.15", 'mass = 0.15\nairfoil = "nope.csv"'),
+     "sections[2].airfoil", "nor a polar file"),
     ("damping ratio of 1", VALID + "[damping]\nratios = [0.02, 0.02, 1.0]\n", "damping.ratios[2]",
      "must be in [0, 1)"),
     ("unknown aero model", VALID + '[aero]\nmodel = "Riso"\n', "aero.model", "did you mean `riso`?"),

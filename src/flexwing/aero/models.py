@@ -259,6 +259,78 @@ class RisoDynamicStall(_LagStates):
         return CL, CD, CM
 
 
+class SpanwiseModel(AeroModel):
+    """One model per group of strips, for wings whose airfoil varies along the span.
+
+    ``models[k]`` (one class, one set of constants, each on its own polar) serves the strips
+    (elements) with ``group[e] == k``.  The strip inputs are flat batches whose strip index is
+    the position modulo the number of elements (the layout of
+    :class:`flexwing.coupling.StripTheory`)."""
+
+    def __init__(self, models, group):
+        base = models[0]
+        if any(type(m) is not type(base) or m.constants != base.constants for m in models):
+            raise ValueError("the models of a spanwise model must share their class and constants")
+        super().__init__(base.polar, base.constants)
+        self.base = base
+        self.models = tuple(models)
+        self.group = np.asarray(group, int)
+        self.name = base.name
+        self.n_states = base.n_states
+        self.polar = StripPolars(self)
+
+    def _split(self, n: int):
+        g = self.group[np.arange(n) % self.group.size]
+        return [(m, np.flatnonzero(g == k)) for k, m in enumerate(self.models)]
+
+    @staticmethod
+    def _sub(inp: StripInput, idx) -> StripInput:
+        return StripInput(U=inp.U[idx], b=inp.b[idx], alpha_34=inp.alpha_34[idx], theta_dot=inp.theta_dot[idx],
+                          theta_geo=inp.theta_geo[idx])
+
+    @staticmethod
+    def _gather(n, parts):
+        out = None
+        for idx, val in parts:
+            val = np.asarray(val)
+            if out is None:
+                out = np.empty((n,) + val.shape[1:], dtype=np.result_type(val, float))
+            elif np.iscomplexobj(val) and not np.iscomplexobj(out):
+                out = out.astype(complex)
+            out[idx] = val
+        return out
+
+    def steady_state(self, inp):
+        return self._gather(inp.n, [(i, m.steady_state(self._sub(inp, i))) for m, i in self._split(inp.n) if i.size])
+
+    def state_derivative(self, x, inp):
+        return self._gather(inp.n, [(i, m.state_derivative(x[i], self._sub(inp, i)))
+                                    for m, i in self._split(inp.n) if i.size])
+
+    def coefficients(self, x, inp):
+        parts = [(i, m.coefficients(x[i], self._sub(inp, i))) for m, i in self._split(inp.n) if i.size]
+        return tuple(self._gather(inp.n, [(i, c[j]) for i, c in parts]) for j in range(3))
+
+    def __repr__(self) -> str:
+        return f"SpanwiseModel({self.name!r}, {len(self.models)} polars)"
+
+
+class StripPolars:
+    """The static polar quantities of a spanwise model, strip by strip (flat batches as above)."""
+
+    def __init__(self, model: SpanwiseModel):
+        self._model = model
+
+    def f_st(self, alpha):
+        alpha = np.atleast_1d(np.asarray(alpha))
+        parts = [(i, m.polar.f_st(alpha[i])) for m, i in self._model._split(alpha.size) if i.size]
+        return self._model._gather(alpha.size, parts)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(m.polar.name for m in self._model.models)
+
+
 MODELS = {"steady": Steady, "quasi-steady": QuasiSteady, "wagner": Wagner, "riso": RisoDynamicStall}
 _ALIASES = {"quasi_steady": "quasi-steady", "quasisteady": "quasi-steady", "risoe": "riso",
             "hgm": "riso", "beddoes-leishman": "riso"}

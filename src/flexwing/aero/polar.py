@@ -540,3 +540,40 @@ def load_polar(source) -> Polar:
                              hint="built-in: " + ", ".join(builtin_names()) + "; or the path of a CSV/.dat polar")
     st = path.stat()
     return _load_file(str(path), st.st_mtime, st.st_size, name)
+
+
+def blend_polars(a: Polar, b: Polar, w: float) -> Polar:
+    """The polar ``(1 - w) a + w b``: the two polars' CL, CD and CM blended at every angle of
+    their tables (within the range both cover) and processed like any polar, so that the Risø
+    quantities are those of the blend.  ``w`` = 0 gives ``a``, 1 gives ``b``."""
+    w = float(w)
+    if not 0.0 <= w <= 1.0:
+        raise InputError("blend", f"the weight must be in [0, 1], got {w}", value=w)
+    if w == 0.0 or a is b:
+        return a
+    if w == 1.0:
+        return b
+    return _blend(a, b, round(w, 12))
+
+
+@lru_cache(maxsize=256)
+def _blend(a: Polar, b: Polar, w: float) -> Polar:
+    for p in (a, b):
+        if p.analytic:
+            raise InputError("airfoil", f"{p.name} is analytic and cannot be blended with another polar",
+                             value=p.name, hint="give both stations tabulated polars, or the same airfoil")
+    lo = max(a.alpha_deg_data[0], b.alpha_deg_data[0])
+    hi = min(a.alpha_deg_data[-1], b.alpha_deg_data[-1])
+    if hi - lo < 5.0:
+        raise InputError("airfoil", f"the polars {a.name} and {b.name} share only {max(hi - lo, 0):.3g} deg of "
+                         "angle of attack: too little to blend", hint="give polars that cover the same angles")
+    grid = np.union1d(a.alpha_deg_data, b.alpha_deg_data)
+    grid = grid[(grid >= lo) & (grid <= hi)]
+    x = np.radians(grid)
+    cl = (1 - w) * np.asarray(a.cl(x)).real + w * np.asarray(b.cl(x)).real
+    cd = (1 - w) * np.asarray(a.cd(x)).real + w * np.asarray(b.cd(x)).real
+    cm = (1 - w) * np.asarray(a.cm(x)).real + w * np.asarray(b.cm(x)).real
+    name = f"{a.name}+{b.name}@{w:g}"
+    return Polar(grid, cl, cd, cm, name=name, source=name,
+                 provenance=(f"blend {1 - w:g} x {a.name} + {w:g} x {b.name} by flexwing (spanwise stations)",),
+                 cd_max=(1 - w) * a.cd_max + w * b.cd_max)

@@ -101,10 +101,10 @@ class _Evaluator:
         self.case = case
         self.approach = approach
         self.u0 = u0
-        self.model, _ = make_aero_model(case, model_name)
+        self.beam = build_beam(case)
+        self.model, _ = make_aero_model(case, model_name, self.beam)
         if self._deficiency is not None:
             require_lag_states(self.model)
-        self.beam = build_beam(case)
         self.n_modes = n_modes
         self.n_basis = n_basis
         self.gravity = approach != "linear"

@@ -69,7 +69,7 @@ def require_lag_states(model) -> None:
     """The p-k reduction needs the Wagner lag states x1, x2 (``wagner``, ``riso``)."""
     from flexwing.aero.models import _LagStates
 
-    if not isinstance(model, _LagStates):
+    if not isinstance(getattr(model, "base", model), _LagStates):
         raise InputError("lift_deficiency", f"the exact Theodorsen function replaces the Wagner lag states, "
                                             f"which the {model.name!r} model does not have",
                          value="theodorsen", hint="use aero model wagner or riso")

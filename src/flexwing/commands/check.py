@@ -11,6 +11,7 @@ import json
 import sys
 import warnings
 from dataclasses import asdict
+from pathlib import Path
 
 from flexwing.commands._common import add_case_argument, load_case_arg
 from flexwing.errors import InputError
@@ -56,9 +57,14 @@ def run(args) -> int:
 
 
 def _check_polar_file(case) -> None:
-    """Read an airfoil polar given as a file, so that a file that is not a polar fails here."""
+    """Read an airfoil polar given as a file, so that a file that is not a polar fails here; with
+    airfoils at the stations, build the strips' blended polars too."""
     from flexwing.io.schema import BUILTIN_AIRFOILS
 
+    if any(s.airfoil is not None for s in case.wing.sections):
+        from flexwing.coupling import make_aero_model
+
+        make_aero_model(case)
     if case.aero.airfoil in BUILTIN_AIRFOILS:
         return
     try:
@@ -83,7 +89,8 @@ def summarise(case) -> dict:
         "straight": straight,
         "elements": wing.elements,
         "sections": [{"eta": s.eta, "chord": s.chord, "GJ": s.GJ, "EI_flap": s.EI_flap, "EI_lag": s.EI_lag,
-                      "mass": s.mass, "twist_deg": s.twist_deg, "stiffness_matrix": s.stiffness is not None}
+                      "mass": s.mass, "twist_deg": s.twist_deg, "airfoil": s.airfoil,
+                      "stiffness_matrix": s.stiffness is not None}
                      for s in sections],
         "stores": [asdict(s) for s in case.stores],
         "loads": [asdict(ld) for ld in case.loads],
@@ -110,6 +117,8 @@ def format_summary(s: dict, name: str, n_warnings: int) -> str:
             f"EI_lag {_g(first['EI_lag'])} N m^2, {_g(first['mass'])} kg/m")
     if any(x["stiffness_matrix"] for x in secs):
         sec += ", full stiffness matrix"
+    if any(x["airfoil"] for x in secs):
+        sec += ", airfoils " + " / ".join(Path(x["airfoil"] or s["aero"]["airfoil"]).stem for x in secs)
     twists = [x["twist_deg"] for x in secs]
     if any(twists):
         sec += (f", built-in twist {_g(twists[0])} deg" if len(secs) == 1 else

@@ -173,9 +173,31 @@ class SectionTable(Table):
         return self
 
 
+def resolve_airfoil(value: str, info: ValidationInfo) -> str:
+    """A built-in airfoil name as it is, or a polar file's absolute path (relative to the case file)."""
+    if value in BUILTIN_AIRFOILS:
+        return value
+    base = Path((info.context or {}).get("base_dir") or ".")
+    path = (base / value).expanduser() if value else base
+    if path.is_file():
+        return str(path.resolve())
+    where = "is a folder" if path.is_dir() else "does not exist"
+    raise problem(f"is neither a built-in airfoil ({', '.join(BUILTIN_AIRFOILS)}) nor a polar file "
+                  f"({path.resolve()} {where})", value=value, hint=did_you_mean(value, BUILTIN_AIRFOILS))
+
+
 class _Station(Table):
     eta: float = key("span fraction of this station (0 root, 1 tip); first 0, last 1, ascending",
                      unit="span fraction", ge=0, le=1)
+    airfoil: Optional[str] = key(
+        "airfoil of this station: built-in name or polar file (relative to the case file's folder); between "
+        "two stations each strip takes the polar blended linearly between theirs", None,
+        default_text="[aero] airfoil", allowed_text="a built-in name or an existing file")
+
+    @field_validator("airfoil")
+    @classmethod
+    def _station_airfoil(cls, value, info: ValidationInfo):
+        return None if value is None else resolve_airfoil(value, info)
 
 
 class StationTable(SectionTable, _Station):
@@ -276,15 +298,7 @@ class AeroTable(Table):
     @field_validator("airfoil")
     @classmethod
     def _airfoil(cls, value: str, info: ValidationInfo):
-        if value in BUILTIN_AIRFOILS:
-            return value
-        base = Path((info.context or {}).get("base_dir") or ".")
-        path = (base / value).expanduser() if value else base
-        if path.is_file():
-            return str(path.resolve())
-        where = "is a folder" if path.is_dir() else "does not exist"
-        raise problem(f"is neither a built-in airfoil ({', '.join(BUILTIN_AIRFOILS)}) nor a polar file "
-                      f"({path.resolve()} {where})", value=value, hint=did_you_mean(value, BUILTIN_AIRFOILS))
+        return resolve_airfoil(value, info)
 
     @model_validator(mode="after")
     def _wagner_sum(self):

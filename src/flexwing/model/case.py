@@ -37,6 +37,7 @@ class Section:
     stiffness: Optional[tuple[tuple[float, ...], ...]] = None
     twist_deg: float = 0.0
     eta: float = 0.0
+    airfoil: Optional[str] = None  # a station's own airfoil ([[sections]] only; None: the case's)
 
     @property
     def mass_offset(self) -> float:
