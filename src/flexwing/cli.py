@@ -67,3 +67,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"flexwing {args.command}: interrupted; finished results were kept.", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader closed the pipe (``| head``): stop quietly, as a shell tool does
+        import os
+
+        try:  # nothing more can reach the reader; the interpreter's final flush must not fail either
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 141

@@ -68,3 +68,16 @@ def test_the_written_case_records_the_override_and_reloads_to_it(capsys, tmp_pat
     text = (tmp_path / "static.case.toml").read_text()
     assert "# override: flight.root_aoa_deg = 2.2" in text
     assert flexwing.load_case(tmp_path / "static.case.toml").flight.root_aoa_deg == 2.2
+
+
+def test_a_reader_that_closes_the_pipe_ends_the_command_quietly():
+    # `flexwing check CASE | head -1`: the reader goes away before the summary is written
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-m", "flexwing", "check", "tang_dowell_store"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 141
+    assert "Traceback" not in err and "BrokenPipe" not in err, err

@@ -17,9 +17,6 @@ References and reasons for the tolerances:
   fraction of the strip's midpoint between the stations.
 """
 
-from dataclasses import replace
-from pathlib import Path
-
 import numpy as np
 import pytest
 
