@@ -63,6 +63,16 @@ def main():
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     big = one_run(load_case(shipped_cases()["tang_dowell_naca0012"]), speed=38.0, t_end=0.5,
                   perturbation="tip-twist-deg=8")
+    # the same wing with NACA 0012 at the root and NACA 6315 at the tip: a blended polar per strip
+    from flexwing.io.case_file import set_case_value
+
+    mixed = set_case_value(set_case_value(case, "aero.airfoil", "naca0012"), "wing.elements", 20)
+    sec = mixed.wing.sections[0]
+    from dataclasses import replace
+
+    mixed = replace(mixed, wing=replace(mixed.wing, sections=(replace(sec, eta=0.0, airfoil="naca0012"),
+                                                              replace(sec, eta=1.0, airfoil="naca6315"))))
+    spanwise = one_run(mixed, t_end=0.3)
     rows = [
         {"name": "marching rate, TD store, 20 el., riso", "value": rate, "unit": "steps/s", "goal": ">= 500"},
         {"name": "  the same per CPU second of this process", "value": cpu_rate, "unit": "steps/s", "goal": "",
@@ -74,6 +84,8 @@ def main():
         {"name": "tangents per 1000 steps", "value": 1000.0 * st["tangents"] / st["steps"], "unit": "", "goal": ""},
         {"name": "marching rate, large twist (8 deg, 38 m/s, NACA 0012)", "value": big[2], "unit": "steps/s",
          "goal": "", "note": f"{big[0].statistics['iterations'] / big[0].statistics['steps']:.2f} it/step"},
+        {"name": "marching rate, airfoil blended along the span (20 polars)", "value": spanwise[2],
+         "unit": "steps/s", "goal": "", "note": f"{rate / spanwise[2]:.1f} x slower than one polar"},
     ]
     return rows
 

@@ -275,13 +275,17 @@ class SpanwiseModel(AeroModel):
         self.base = base
         self.models = tuple(models)
         self.group = np.asarray(group, int)
+        self._splits = {}  # batch size -> [(model, flat indices of its strips)]
         self.name = base.name
         self.n_states = base.n_states
         self.polar = StripPolars(self)
 
     def _split(self, n: int):
-        g = self.group[np.arange(n) % self.group.size]
-        return [(m, np.flatnonzero(g == k)) for k, m in enumerate(self.models)]
+        got = self._splits.get(n)
+        if got is None:
+            g = self.group[np.arange(n) % self.group.size]
+            got = self._splits[n] = [(m, np.flatnonzero(g == k)) for k, m in enumerate(self.models)]
+        return got
 
     @staticmethod
     def _sub(inp: StripInput, idx) -> StripInput:
