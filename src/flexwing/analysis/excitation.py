@@ -94,6 +94,15 @@ def parse_kind(text, key: str = "perturbation") -> PerturbationKind:
 
 
 # ---- gusts -----------------------------------------------------------------------------------
+def _check_gust(amplitude: float, **lengths: float) -> None:
+    """A gust's amplitude must be finite and its lengths (m) finite and > 0."""
+    for name, value in lengths.items():
+        if not (value > 0 and math.isfinite(value)):
+            raise InputError(f"gust.{name}", f"must be > 0, got {value}", value=value)
+    if not math.isfinite(amplitude):
+        raise InputError("gust.amplitude", "must be finite", value=amplitude)
+
+
 @dataclass(frozen=True)
 class OneMinusCosineGust:
     """Vertical gust w0/2 (1 - cos(2 pi s/L)), 0 <= s <= L; s the penetration (m)."""
@@ -104,10 +113,7 @@ class OneMinusCosineGust:
     x0: float = 0.0  # m: global chordwise station of the front at ``start``
 
     def __post_init__(self):
-        if not (self.length > 0 and math.isfinite(self.length)):
-            raise InputError("gust.length", f"must be > 0, got {self.length}", value=self.length)
-        if not math.isfinite(self.amplitude):
-            raise InputError("gust.amplitude", "must be finite", value=self.amplitude)
+        _check_gust(self.amplitude, length=self.length)
 
     def vertical(self, s):
         s = np.asarray(s)
@@ -126,6 +132,9 @@ class SharpEdgedGust:
     amplitude: float
     start: float = 0.0
     x0: float = 0.0
+
+    def __post_init__(self):
+        _check_gust(self.amplitude)
 
     def vertical(self, s):
         s = np.asarray(s)
@@ -146,10 +155,7 @@ class HarmonicGust:
     x0: float = 0.0
 
     def __post_init__(self):
-        if not (self.wavelength > 0 and math.isfinite(self.wavelength)):
-            raise InputError("gust.wavelength", f"must be > 0, got {self.wavelength}", value=self.wavelength)
-        if not math.isfinite(self.amplitude):
-            raise InputError("gust.amplitude", "must be finite", value=self.amplitude)
+        _check_gust(self.amplitude, wavelength=self.wavelength)
 
     def vertical(self, s):
         s = np.asarray(s)
