@@ -24,6 +24,7 @@ _LAZY = {
     "modes_sweep": "flexwing.analysis.flutter",
     "simulate": "flexwing.analysis.transient",
     "gust_response": "flexwing.analysis.gust_response",
+    "tuned_gust": "flexwing.analysis.gust_response",
     "load_polar": "flexwing.aero.polar",
     "run_section": "flexwing.analysis.section",
     "sweep": "flexwing.analysis.sweep",

@@ -53,3 +53,29 @@ def test_gust_bad_input_exits_2_with_the_field(capsys, args, fragment):
     code, _, err = run(capsys, "gust", "tang_dowell_naca0012", *args)
     assert code == 2
     assert fragment in err and "Traceback" not in err
+
+
+def test_tuned_gust_json_and_plot(capsys, tmp_path):
+    code, out, _ = run(capsys, "gust", "tang_dowell_naca0012", "--speed", "20", "--tuned-gust", "0.5:2:3",
+                       "--gust-velocity", "0.5", "--json", "--plot", str(tmp_path / "t.png"), "--out", str(tmp_path))
+    assert code == 0
+    doc = json.loads(out)
+    assert set(doc) == {"speed", "approach", "model", "tuned_gust"}
+    tg = doc["tuned_gust"]
+    assert tg["gradient_m"] == [0.5, 1.25, 2.0] and tg["gust_velocity"] == [0.5] * 3
+    assert set(tg["outputs"]) == set(OUTPUTS)
+    o = tg["outputs"]["root_flap_moment"]
+    assert set(o) == {"unit", "description", "peak", "trough", "critical_gradient_m"} and o["unit"] == "N m"
+    assert o["critical_gradient_m"] in tg["gradient_m"]
+    assert (tmp_path / "t.png").stat().st_size > 0 and (tmp_path / "tuned_gust.json").stat().st_size > 0
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--tuned-gust", "0:2:3"], "must be > 0"),
+    (["--tuned-gust", "1:2:3", "--turbulence", "dryden"], "no --turbulence"),
+    (["--tuned-gust", "1:2:3", "--gust-velocity", "0"], "amplitude"),
+])
+def test_tuned_gust_bad_input_exits_2(capsys, args, fragment):
+    code, _, err = run(capsys, "gust", "tang_dowell_naca0012", "--speed", "20", *args)
+    assert code == 2
+    assert fragment in err and "Traceback" not in err

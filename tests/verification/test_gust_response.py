@@ -128,3 +128,41 @@ def test_an_undamped_mode_makes_the_turbulence_response_unbounded_and_says_so():
     damped = replace(case, damping=replace(case.damping, ratios=(0.01,) * 6))
     r = gust_response(damped, speed=20.0, frequencies_hz=np.linspace(0, 10, 11), turbulence="von-karman")
     assert np.isfinite(r.turbulence.rms["root_lag_moment"])
+
+
+def test_one_minus_cosine_gust_linear_march_matches_nonlinear_time_marching():
+    # a 0.02 m/s gust, 2 m long (H = 1 m), met at 20 m/s: the exact march of the linear system
+    # (matrix exponential, inputs linear between samples) against flexwing's nonlinear time
+    # marching from the same equilibrium (the front at the most forward strip at t = 0); linear
+    # to about 1e-3 at this amplitude (measured 1.5e-4 over the whole history)
+    from flexwing.analysis.excitation import OneMinusCosineGust
+    from flexwing.analysis.gust_response import linear_gust_system, tuned_gust
+
+    case = load_case(shipped_cases()["tang_dowell_naca0012"])
+    U, w0, H = 20.0, 0.02, 1.0
+    g = tuned_gust(case, speed=U, gradients_m=[H], amplitude=w0).gusts[0]
+    x0 = linear_gust_system(case, speed=U).x34.min()
+    run = simulate(case, speed=U, t_end=float(g.t[-1]), dt=1e-3, gusts=OneMinusCosineGust(w0, 2 * H, x0=x0))
+    y = run.displacements[:, -1, 2] - run.displacements[0, -1, 2]
+    lin = np.interp(run.t, g.t, g.outputs["tip_uz"])
+    assert np.max(np.abs(y - lin)) < 1e-3 * g.peak["tip_uz"]
+    assert y.max() == pytest.approx(g.peak["tip_uz"], rel=1e-3)
+    assert y.min() == pytest.approx(g.trough["tip_uz"], rel=1e-3)
+
+
+def test_tuned_gust_is_linear_in_the_velocity_and_follows_the_cs25_profile():
+    from flexwing.analysis.gust_response import CS25_REFERENCE_GRADIENT, tuned_gust
+
+    case = load_case(shipped_cases()["tang_dowell_naca0012"])
+    H = [0.5, 2.0, 4.0]
+    a = tuned_gust(case, speed=20.0, gradients_m=H, amplitude=1.0)
+    b = tuned_gust(case, speed=20.0, gradients_m=H, amplitude=2.0)
+    c = tuned_gust(case, speed=20.0, gradients_m=H, amplitude=1.0, cs25_profile=True)
+    for k in ("tip_uz", "root_flap_moment", "tip_twist"):
+        np.testing.assert_allclose(b.peaks(k), 2 * a.peaks(k), rtol=1e-10)
+        scale = (np.array(H) / CS25_REFERENCE_GRADIENT) ** (1 / 6)
+        np.testing.assert_allclose(c.peaks(k), scale * a.peaks(k), rtol=1e-10)
+        worst = np.maximum(np.abs(a.peaks(k)), np.abs(a.troughs(k)))
+        assert a.critical[k] == H[int(np.argmax(worst))]
+    # a longer gust bends the tip further (quasi-static limit: the static response to w0 / U)
+    assert np.all(np.diff(a.peaks("tip_uz")) > 0)

@@ -23,6 +23,9 @@ scale L and rms sigma_w), an output's rms is  sigma_y = (int |H|^2 Phi_w domega)
 top of the frequency grid, its ratio to sigma_w is A-bar, and Rice's characteristic frequency
 is N0 = (int omega^2 |H|^2 Phi_w / int |H|^2 Phi_w)^1/2 / 2 pi (EASA CS-25.341(b); Hoblit,
 *Gust Loads on Aircraft*, 1988).  The share of sigma_w^2 below the top frequency is reported.
+
+Discrete one-minus-cosine gusts (:func:`tuned_gust`) march the same linear system exactly
+through gusts of a range of lengths, for the critical ("tuned") gust of CS-25.341(a).
 """
 
 from __future__ import annotations
@@ -158,21 +161,85 @@ def gust_response(
     ``turbulence`` (``von-karman`` or ``dryden``, rms ``sigma`` m/s, scale ``scale`` m) the
     rms responses, A-bar and N0 are integrated from 0 to the top of ``frequencies_hz`` (on a grid
     refined at low frequency and across the resonances)."""
-    from flexwing.analysis.flutter import GROWTH_TOL, _Evaluator
-    from flexwing.analysis.stability import AeroelasticOperator, eigen
-    from flexwing.numerics import blas_threads
-
     f = None if frequencies_hz is None else np.asarray(frequencies_hz, float)
     if f is not None and (f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0) or f[0] < 0
                           or not np.all(np.isfinite(f))):
         raise InputError("frequencies", "need at least two increasing, finite frequencies >= 0 (Hz)",
                          value=f.tolist() if f.ndim == 1 else f)
+    if turbulence is not None:
+        gust_spectrum(turbulence, 0.0, speed=speed, sigma=sigma, scale=scale)  # validates the arguments
+    system = linear_gust_system(case, speed=speed, approach=approach, u0=u0, model=model, n_basis=n_basis)
+    poles = system.poles
+    if f is None:
+        f = np.linspace(0.0, auto_top_frequency(poles), 401)
+    omega = 2 * np.pi * f
+    Hmat = system.respond(omega)
+    turb = None
+    if turbulence is not None:
+        zeta = -poles.real / np.maximum(np.abs(poles), 1e-300)
+        undamped = (poles.imag > 0) & (poles.imag <= omega[-1]) & (zeta < UNDAMPED)
+        if np.any(undamped):
+            s0 = poles[undamped][0]
+            raise InputError("turbulence", f"a mode at {s0.imag / (2 * np.pi):.4g} Hz has no damping (damping "
+                             f"ratio {zeta[undamped][0]:.2g}) at {speed:g} m/s: its response to turbulence is "
+                             "unbounded", value=turbulence,
+                             hint="give the case structural damping (damping.ratios, or flap_ratio / lag_ratio / "
+                                  "twist_ratio), or end the frequency grid below that mode")
+        w_int = _integration_grid(omega, poles, speed / scale)
+        H_int = system.respond(w_int)
+        turb = _turbulence({k: H_int[i] for i, k in enumerate(OUTPUTS)}, w_int, turbulence, speed, sigma,
+                           scale, {k: Hmat[i] for i, k in enumerate(OUTPUTS)}, omega)
+    H = {k: Hmat[i] for i, k in enumerate(OUTPUTS)}
+    order = np.argsort(-poles.real)
+    return GustResponse(case, float(speed), approach, model or case.aero.model, f, H, poles[order],
+                        system.equilibrium, turb)
+
+
+@dataclass(frozen=True, eq=False)
+class LinearGustSystem:
+    """``B y' = A y + F w`` about an equilibrium, with the outputs ``Cout`` (on the structural
+    coordinates) and the strips' three-quarter-chord stations ``x34`` (m)."""
+
+    lin: object  # flexwing.analysis.stability.LinearSystem
+    F: np.ndarray  # (n, n_elem)
+    Cout: np.ndarray  # (n_out, n_free)
+    x34: np.ndarray  # (n_elem,)
+    speed: float
+    poles: np.ndarray  # eigenvalues (rad/s)
+    equilibrium: object | None
+
+    def respond(self, omegas, *, chunk: int = 128) -> np.ndarray:
+        """Outputs (n_out, n_omega) per 1 m/s of sine gust: a direct solve at each frequency,
+        ``chunk`` frequencies at a time in one batched LAPACK call."""
+        lin, nf = self.lin, self.lin.n_free
+        omegas = np.asarray(omegas, float)
+        out = np.empty((self.Cout.shape[0], omegas.size), complex)
+        for lo in range(0, omegas.size, chunk):
+            w = omegas[lo:lo + chunk]
+            Z = 1j * w[:, None, None] * lin.B[None] - lin.A[None]
+            # equilibrated (rows, then columns): a stiff wing's blocks differ by many decades
+            r = 1.0 / np.max(np.abs(Z), axis=2)
+            Z = Z * r[:, :, None]
+            c = 1.0 / np.max(np.abs(Z), axis=1)
+            Z = Z * c[:, None, :]
+            rhs = r * (np.exp(-1j * w[:, None] * self.x34[None, :] / self.speed) @ self.F.T)
+            u = np.linalg.solve(Z, rhs[..., None])[..., 0] * c
+            out[:, lo:lo + chunk] = self.Cout @ u[:, :nf].T
+        return out
+
+
+def linear_gust_system(case: Case, *, speed: float, approach: str = "nonlinear", u0: float | None = None,
+                       model: str | None = None, n_basis: int | None = 30) -> LinearGustSystem:
+    """The linearised system with the strip gusts as inputs, about the ``approach``'s equilibrium;
+    an unstable wing (past flutter or divergence) is an error."""
+    from flexwing.analysis.flutter import GROWTH_TOL, _Evaluator
+    from flexwing.analysis.stability import AeroelasticOperator, eigen
+    from flexwing.numerics import blas_threads
+
     if not (np.isfinite(speed) and speed > 0):
         raise InputError("speed", f"a gust response needs a speed > 0 (m/s), got {speed!r}", value=speed)
     if case.flight.density <= 0:
         raise InputError("flight.density", "a gust response needs air (density > 0)", value=case.flight.density)
-    if turbulence is not None:
-        gust_spectrum(turbulence, 0.0, speed=speed, sigma=sigma, scale=scale)  # validates the arguments
     with blas_threads(1):
         ev = _Evaluator(case, approach, u0, model, n_modes=8, n_basis=n_basis)
         eq = ev.equilibrium(float(speed))
@@ -187,47 +254,13 @@ def gust_response(
             raise InputError("speed", f"the wing is unstable at {speed:g} m/s (eigenvalue {worst.real:.4g} "
                              f"{worst.imag:+.4g}i 1/s): past flutter or divergence no steady response exists",
                              value=speed, hint="choose a speed below the flutter and divergence speeds")
-        if f is None:
-            f = np.linspace(0.0, auto_top_frequency(e.values), 401)
         F = op.gust_input(state, lin)
         x34 = _strip_stations(ev.beam, op.strips, state)
         rows = _output_rows(ev.beam, state, op.structure.n_free)
-        nf = lin.n_free
         Cout = np.array([rows[k] for k in OUTPUTS])
         if lin.basis is not None:
             Cout = Cout @ lin.basis
-        omega = 2 * np.pi * f
-
-        def respond(omegas):
-            out = np.empty((len(OUTPUTS), omegas.size), complex)
-            for j, w in enumerate(omegas):
-                Z = 1j * w * lin.B - lin.A
-                # equilibrated (rows, then columns): a stiff wing's blocks differ by many decades
-                r = 1.0 / np.max(np.abs(Z), axis=1)
-                c = 1.0 / np.max(np.abs(Z * r[:, None]), axis=0)
-                u = sla.solve(Z * r[:, None] * c[None, :], r * (F @ np.exp(-1j * w * x34 / speed)))
-                out[:, j] = Cout @ (c * u)[:nf]
-            return out
-
-        Hmat = respond(omega)
-        turb = None
-        if turbulence is not None:
-            zeta = -e.values.real / np.maximum(np.abs(e.values), 1e-300)
-            undamped = (e.values.imag > 0) & (e.values.imag <= omega[-1]) & (zeta < UNDAMPED)
-            if np.any(undamped):
-                s0 = e.values[undamped][0]
-                raise InputError("turbulence", f"a mode at {s0.imag / (2 * np.pi):.4g} Hz has no damping (damping "
-                                 f"ratio {zeta[undamped][0]:.2g}) at {speed:g} m/s: its response to turbulence is "
-                                 "unbounded", value=turbulence,
-                                 hint="give the case structural damping (damping.ratios, or flap_ratio / lag_ratio / "
-                                      "twist_ratio), or end the frequency grid below that mode")
-            w_int = _integration_grid(omega, e.values, speed / scale)
-            H_int = respond(w_int)
-            turb = _turbulence({k: H_int[i] for i, k in enumerate(OUTPUTS)}, w_int, turbulence, speed, sigma,
-                               scale, {k: Hmat[i] for i, k in enumerate(OUTPUTS)}, omega)
-    H = {k: Hmat[i] for i, k in enumerate(OUTPUTS)}
-    order = np.argsort(-e.values.real)
-    return GustResponse(case, float(speed), approach, model or case.aero.model, f, H, e.values[order], eq, turb)
+    return LinearGustSystem(lin, F, Cout, x34, float(speed), e.values, eq)
 
 
 def auto_top_frequency(poles: np.ndarray, n: int = 6) -> float:
@@ -265,3 +298,105 @@ def _turbulence(H: dict, omega: np.ndarray, kind: str, speed: float, sigma: floa
         n0[k] = float(np.sqrt(trapezoid(omega**2 * s, omega) / var) / (2 * np.pi)) if var > 0 else 0.0
         psd[k] = 2 * np.pi * np.abs(H_grid[k]) ** 2 * phi_grid  # per Hz, on the user's grid
     return Turbulence(kind, float(sigma), float(scale), covered, rms, a_bar, n0, psd)
+
+
+# ---- discrete (one-minus-cosine) gusts, tuned over their length ------------------------------------
+#: CS-25.341(a): the design gust velocity grows as (H / 350 ft)^(1/6), H the gust gradient
+CS25_REFERENCE_GRADIENT = 106.68  # m (350 ft)
+
+
+@dataclass(frozen=True, eq=False)
+class DiscreteGust:
+    """Linear response to one one-minus-cosine gust ``w0/2 (1 - cos(pi s / H))``, 0 <= s <= 2H."""
+
+    gradient: float  # H (m), half the gust length
+    amplitude: float  # w0 (m/s)
+    t: np.ndarray  # (n_t,) s, the front at the most forward strip at t = 0
+    outputs: dict  # output -> (n_t,) increment about the equilibrium
+    peak: dict  # output -> largest increment
+    trough: dict  # output -> smallest (most negative) increment
+
+
+@dataclass(frozen=True, eq=False)
+class TunedGust:
+    case: Case
+    speed: float
+    approach: str
+    model: str
+    gusts: tuple[DiscreteGust, ...]
+    critical: dict  # output -> gradient H (m) of the largest |increment|
+    equilibrium: object | None = None
+
+    @property
+    def gradients(self) -> np.ndarray:
+        return np.array([g.gradient for g in self.gusts])
+
+    def peaks(self, name: str) -> np.ndarray:
+        return np.array([g.peak[name] for g in self.gusts])
+
+    def troughs(self, name: str) -> np.ndarray:
+        return np.array([g.trough[name] for g in self.gusts])
+
+
+def tuned_gust(
+    case: Case,
+    *,
+    speed: float,
+    gradients_m,
+    amplitude: float = 1.0,
+    cs25_profile: bool = False,
+    approach: str = "nonlinear",
+    u0: float | None = None,
+    model: str | None = None,
+    n_basis: int | None = 30,
+    settle_periods: float = 3.0,
+) -> TunedGust:
+    """Peak linear responses to one-minus-cosine gusts of gradients ``gradients_m`` (H, m; the
+    gust is 2H long), the search for the critical ("tuned") gust of CS-25.341(a).
+
+    Each gust ``w0/2 (1 - cos(pi s/H))`` is carried past the wing at ``speed`` and the linear
+    system of :func:`linear_gust_system` is marched exactly (matrix exponential, inputs linear
+    between samples: :func:`scipy.signal.lsim`) through the gust and ``settle_periods`` periods of
+    the lowest mode after it.  ``amplitude`` is w0 (m/s); with ``cs25_profile`` it is the
+    reference velocity, scaled by (H / 106.68 m)^(1/6) for each gradient."""
+    from scipy.signal import lsim
+
+    H = np.asarray(gradients_m, float)
+    if H.ndim != 1 or H.size < 1 or not np.all(np.isfinite(H)) or np.any(H <= 0):
+        raise InputError("gradients", "need one or more finite gust gradients H > 0 (m)",
+                         value=H.tolist() if H.ndim == 1 else H)
+    if not (np.isfinite(amplitude) and amplitude != 0):
+        raise InputError("amplitude", f"the gust velocity must be finite and nonzero, got {amplitude!r}",
+                         value=amplitude)
+    if not (np.isfinite(settle_periods) and settle_periods > 0):
+        raise InputError("settle_periods", f"must be > 0, got {settle_periods!r}", value=settle_periods)
+    system = linear_gust_system(case, speed=speed, approach=approach, u0=u0, model=model, n_basis=n_basis)
+    lin, nf = system.lin, system.lin.n_free
+    A = sla.solve(lin.B, lin.A)
+    Bu = sla.solve(lin.B, system.F)
+    C = np.zeros((system.Cout.shape[0], A.shape[0]), complex)
+    C[:, :nf] = system.Cout
+    C = C.real
+    osc = system.poles.imag[system.poles.imag > 1e-6 * np.maximum(np.abs(system.poles), 1.0)]
+    f1 = float(osc.min() / (2 * np.pi)) if osc.size else 1.0
+    f_top = auto_top_frequency(system.poles)
+    U = system.speed
+    delay = (system.x34 - system.x34.min()) / U  # when each strip meets the gust front
+    gusts = []
+    for h in H:
+        w0 = amplitude * (h / CS25_REFERENCE_GRADIENT) ** (1.0 / 6.0) if cs25_profile else amplitude
+        duration = 2 * h / U
+        dt = min(duration / 200.0, 1.0 / (10.0 * f_top))
+        t = np.arange(0.0, duration + delay.max() + settle_periods / f1 + dt, dt)
+        s = U * (t[:, None] - delay[None, :])  # penetration at each strip
+        u = np.where((s >= 0) & (s <= 2 * h), 0.5 * w0 * (1.0 - np.cos(np.pi * s / h)), 0.0)
+        _, y, _ = lsim((A, Bu, C, np.zeros((C.shape[0], Bu.shape[1]))), u, t)
+        y = np.atleast_2d(y.T if y.ndim == 2 else y[None])
+        out = {k: y[i] for i, k in enumerate(OUTPUTS)}
+        gusts.append(DiscreteGust(float(h), float(w0), t, out, {k: float(v.max()) for k, v in out.items()},
+                                  {k: float(v.min()) for k, v in out.items()}))
+    critical = {}
+    for k in OUTPUTS:
+        extreme = [max(abs(g.peak[k]), abs(g.trough[k])) for g in gusts]
+        critical[k] = gusts[int(np.argmax(extreme))].gradient
+    return TunedGust(case, U, approach, model or case.aero.model, tuple(gusts), critical, system.equilibrium)

@@ -23,6 +23,13 @@ def register(sub) -> None:
                    help="continuous turbulence spectrum: rms responses, A-bar and N0")
     p.add_argument("--sigma", type=float, default=1.0, help="rms vertical gust velocity (m/s), default 1")
     p.add_argument("--scale", type=float, default=762.0, help="turbulence scale length L (m), default 762")
+    p.add_argument("--tuned-gust", metavar="H0:H1:N",
+                   help="one-minus-cosine gusts of gradients H (m, half the gust length) instead of the "
+                        "frequency response: peak responses and the critical gradient (CS-25.341(a) search)")
+    p.add_argument("--gust-velocity", type=float, default=1.0,
+                   help="one-minus-cosine gust velocity w0 (m/s), default 1; with --cs25-profile the reference "
+                        "velocity, scaled by (H / 106.68 m)^(1/6)")
+    p.add_argument("--cs25-profile", action="store_true", help="scale the gust velocity with its gradient as CS-25")
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write gust.json, gust.csv and gust.case.toml into this folder")
     p.add_argument("--plot", metavar="FILE.png", help="Bode plot (and FILE_psd.png with --turbulence)")
@@ -61,6 +68,17 @@ def _csv(res) -> str:
     return ",".join(head) + "\n" + "\n".join(",".join(f"{v:.9g}" for v in r) for r in rows) + "\n"
 
 
+def tuned_document(res) -> dict:
+    from flexwing.analysis.gust_response import OUTPUTS
+
+    outputs = {name: {"unit": unit.split("/(")[0], "description": description, "peak": res.peaks(name),
+                      "trough": res.troughs(name), "critical_gradient_m": res.critical[name]}
+               for name, (unit, description) in OUTPUTS.items()}
+    return {"speed": res.speed, "approach": res.approach, "model": res.model,
+            "tuned_gust": {"gradient_m": res.gradients, "gust_velocity": [g.amplitude for g in res.gusts],
+                           "outputs": outputs}}
+
+
 def run_gust(args) -> int:
     from flexwing.analysis.gust_response import OUTPUTS, gust_response
 
@@ -71,6 +89,8 @@ def run_gust(args) -> int:
                          hint="give --speed or set flight.speed in the case")
     if args.approach == "incremental" and args.u0 is None:
         raise InputError("--u0", "the incremental approach needs the prestress speed", hint="e.g. --u0 20")
+    if args.tuned_gust is not None:
+        return _run_tuned(args, case, speed)
     freqs = None if args.frequencies is None else parse_range(args.frequencies, "--frequencies", minimum=0.0)
     if freqs is not None and (freqs.size < 2 or np.any(np.diff(freqs) <= 0)):
         raise InputError("--frequencies", f"need at least two increasing frequencies, got {args.frequencies!r}",
@@ -116,4 +136,41 @@ def run_gust(args) -> int:
     if t is not None:
         print(f"  turbulence: {t.kind}, L = {t.scale:g} m; the grid holds {100 * t.variance_fraction:.1f} % "
               "of the gust variance")
+    return 0
+
+
+def _run_tuned(args, case, speed) -> int:
+    from flexwing.analysis.gust_response import OUTPUTS, tuned_gust
+
+    if args.turbulence is not None or args.frequencies is not None:
+        raise InputError("--tuned-gust", "a discrete-gust search takes no --turbulence or --frequencies",
+                         hint="run the frequency response and the discrete gusts separately")
+    H = parse_range(args.tuned_gust, "--tuned-gust")
+    if np.any(H <= 0):
+        raise InputError("--tuned-gust", f"gust gradients must be > 0 (m), got {args.tuned_gust!r}",
+                         value=args.tuned_gust, hint="e.g. 9:107:12 (the CS-25 range, m)")
+    res = tuned_gust(case, speed=speed, gradients_m=H, amplitude=args.gust_velocity, cs25_profile=args.cs25_profile,
+                     approach=args.approach, u0=args.u0, model=args.model)
+    doc = tuned_document(res)
+    if args.out:
+        from flexwing.io.results import write_result
+
+        write_result(args.out, "tuned_gust", doc, case=case)
+    if args.plot:
+        from flexwing.plot.gust import plot_tuned_gust
+
+        plot_tuned_gust(res, file=args.plot, case=case)
+    if args.json:
+        print_json(doc)
+        return 0
+    rows = []
+    for g in res.gusts:
+        rows.append([g.gradient, g.amplitude] + [v for k in ("tip_uz", "tip_twist", "root_flap_moment", "root_torque")
+                                                 for v in (g.peak[k], g.trough[k])])
+    head = ["H (m)", "w0 (m/s)"] + [f"{k} {side} ({OUTPUTS[k][0].split('/(')[0]})"
+                                    for k in ("tip_uz", "tip_twist", "root_flap_moment", "root_torque")
+                                    for side in ("max", "min")]
+    print_table(head, rows, title=f"{case.title or args.case}: one-minus-cosine gusts at U = {speed:g} m/s "
+                                  f"({args.approach} equilibrium, {res.model}), increments about the equilibrium")
+    print("  critical gradient: " + ", ".join(f"{k} {res.critical[k]:g} m" for k in OUTPUTS))
     return 0

@@ -6,7 +6,7 @@ import numpy as np
 
 from flexwing.plot.common import finish, new_figure
 
-__all__ = ["plot_gust_response", "plot_gust_psd"]
+__all__ = ["plot_gust_response", "plot_gust_psd", "plot_tuned_gust"]
 
 _PANELS = ("tip_uz", "tip_twist", "root_flap_moment", "root_torque")
 
@@ -67,6 +67,31 @@ def plot_gust_psd(result, *, file=None, case=None, svg: bool = False):
         ax.legend(fontsize=8)
     label = "von Kármán" if t.kind == "von-karman" else "Dryden"
     fig.suptitle(_title(result, case, f"{label} turbulence, sigma {t.sigma:g} m/s, L {t.scale:g} m"), fontsize=10)
+    fig.tight_layout()
+    finish(fig, file, svg=svg)
+    return fig
+
+
+def plot_tuned_gust(result, *, file=None, case=None, svg: bool = False):
+    """Largest and smallest increments of the tip displacement, tip twist and root moments against
+    the gradient H of one-minus-cosine gusts, the critical gradient marked.  Returns the Figure."""
+    from flexwing.analysis.gust_response import OUTPUTS
+
+    fig = new_figure(figsize=(9.0, 6.4))
+    H = result.gradients
+    for i, name in enumerate(_PANELS):
+        ax = fig.add_subplot(2, 2, i + 1)
+        unit = OUTPUTS[name][0].split("/(")[0]
+        ax.plot(H, result.peaks(name), "o-", color="C3", label="largest")
+        ax.plot(H, result.troughs(name), "s--", color="C0", label="smallest")
+        ax.axvline(result.critical[name], color="0.5", lw=0.8, ls=":", label=f"critical H {result.critical[name]:g} m")
+        ax.axhline(0.0, color="0.7", lw=0.6)
+        ax.set_xlabel("gust gradient H (m)")
+        ax.set_ylabel(f"increment ({unit})")
+        ax.set_title(OUTPUTS[name][1], fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(_title(result, case, "one-minus-cosine gusts"), fontsize=10)
     fig.tight_layout()
     finish(fig, file, svg=svg)
     return fig
