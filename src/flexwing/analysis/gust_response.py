@@ -374,9 +374,8 @@ def tuned_gust(
     lin, nf = system.lin, system.lin.n_free
     A = sla.solve(lin.B, lin.A)
     Bu = sla.solve(lin.B, system.F)
-    C = np.zeros((system.Cout.shape[0], A.shape[0]), complex)
+    C = np.zeros((system.Cout.shape[0], A.shape[0]))
     C[:, :nf] = system.Cout
-    C = C.real
     osc = system.poles.imag[system.poles.imag > 1e-6 * np.maximum(np.abs(system.poles), 1.0)]
     f1 = float(osc.min() / (2 * np.pi)) if osc.size else 1.0
     f_top = auto_top_frequency(system.poles)
@@ -391,7 +390,7 @@ def tuned_gust(
         s = U * (t[:, None] - delay[None, :])  # penetration at each strip
         u = np.where((s >= 0) & (s <= 2 * h), 0.5 * w0 * (1.0 - np.cos(np.pi * s / h)), 0.0)
         _, y, _ = lsim((A, Bu, C, np.zeros((C.shape[0], Bu.shape[1]))), u, t)
-        y = np.atleast_2d(y.T if y.ndim == 2 else y[None])
+        y = y.T  # (n_out, n_t)
         out = {k: y[i] for i, k in enumerate(OUTPUTS)}
         gusts.append(DiscreteGust(float(h), float(w0), t, out, {k: float(v.max()) for k, v in out.items()},
                                   {k: float(v.min()) for k, v in out.items()}))
