@@ -26,7 +26,8 @@ exact (complex step).  With ``aero.apparent_mass`` the flat plate's added mass
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -112,6 +113,8 @@ class StripKinematics:
     e2: np.ndarray  # (n_strip, 3) spanwise axis
     r_ac: np.ndarray  # (n_strip, 3) elastic centre -> aerodynamic centre
     q: np.ndarray  # (n_strip,) dynamic pressure
+    e3: np.ndarray = None  # (n_strip, 3) the strips' normals (for the lifting line)
+    alpha_i: np.ndarray = None  # (n_strip,) induced angles (lifting line), None without
 
 
 class StripTheory:
@@ -142,6 +145,37 @@ class StripTheory:
             self._ends = element_ends(beam)
         else:
             self._ends = (beam.conn[elements, 0], beam.conn[elements, 1])
+        self._noncirculatory = getattr(model, "name", "") != "steady"  # the model has the pi T_u theta_dot lift
+        self._setup_3d(case.aero)
+
+    def _setup_3d(self, aero):
+        """Tip loss (a factor on the circulatory lift) or the lifting line (induced angles)."""
+        from flexwing.aero.tip_loss import NoTipLoss, make_tip_loss
+        from flexwing.errors import InputError
+
+        induced = getattr(aero, "induced", "none")
+        table = getattr(aero, "tip_loss_table", ()) or None
+        self.tip_loss = make_tip_loss(getattr(aero, "tip_loss", "none"), tau=getattr(aero, "tip_loss_tau", None),
+                                      table=table)
+        self._factor = None
+        if not isinstance(self.tip_loss, NoTipLoss):
+            if induced != "none":
+                raise InputError("aero.tip_loss", "a tip-loss factor and the lifting line both reduce the lift near "
+                                 "the tip: choose one", value=getattr(aero, "tip_loss", "table"),
+                                 hint="set aero.tip_loss = \"none\" (and no tip_loss_table), or aero.induced = \"none\"")
+            self._factor = np.asarray(self.tip_loss.factor(self.beam.eta_mid[self.elements]), float)
+        self.lifting_line = None
+        if induced == "lifting-line":
+            from flexwing.aero.induced import LiftingLine
+
+            self.lifting_line = LiftingLine(self, mirror=bool(getattr(aero, "mirror", True)))
+        elif induced != "none":
+            raise InputError("aero.induced", "must be \"none\" or \"lifting-line\"", value=induced)
+
+    @property
+    def coupled(self) -> bool:
+        """Whether the strips' loads depend on one another (the lifting line)."""
+        return self.lifting_line is not None
 
     @property
     def n_strips(self) -> int:
@@ -193,7 +227,8 @@ class StripTheory:
         inp = self._StripInput(U=U_r.reshape(-1), b=b.reshape(-1), alpha_34=alpha_34.reshape(-1),
                                theta_dot=np.broadcast_to(theta_dot, U_r.shape).reshape(-1),
                                theta_geo=theta_geo.reshape(-1))
-        return StripKinematics(inp, d, l, e2, self.a_ac[:, None] * e1, 0.5 * self.rho * U_r * U_r)
+        return StripKinematics(inp, d, l, e2, self.a_ac[:, None] * e1, 0.5 * self.rho * U_r * U_r,
+                               e3 if self.lifting_line is not None else None)
 
     def _to_nodes(self, half: np.ndarray) -> np.ndarray:
         """Per-strip contributions (..., n_strip, k) added at both nodes of each strip's element."""
@@ -247,27 +282,83 @@ class StripTheory:
         return self._to_nodes(flat).reshape(half.shape[:-3] + (self.beam.n_node, 6, 6))
 
     def evaluate(self, state, v=None, omega=None, X=None, gust=None):
-        """(nodal loads, aero state derivatives, coefficients) for the full unsteady model."""
+        """(nodal loads, aero state derivatives, coefficients, kinematics) for the full unsteady model;
+        with the lifting line the section models take ``alpha_34 + alpha_i`` (``kin.alpha_i``)."""
         kin = self.kinematics(state, v, omega, gust)
         shape = kin.q.shape  # (..., n_strip)
         n_s = self.n_states
-        if X is None:
-            Xf = self.model.steady_state(kin.inp)
-        else:
-            Xf = np.broadcast_to(X, shape + (n_s,)).reshape(-1, n_s)
-        CL, CD, CM = self.model.coefficients(Xf, kin.inp)
+        Xf = None if X is None else np.broadcast_to(X, shape + (n_s,)).reshape(-1, n_s)
+        inp = kin.inp
+        if self.lifting_line is not None:
+            alpha_i = self._induced(state, kin, Xf)
+            inp = self._with_angle(inp, alpha_i.reshape(-1))
+            kin = replace(kin, alpha_i=alpha_i)
+        if Xf is None:
+            Xf = self.model.steady_state(inp)
+        CL, CD, CM = self.model.coefficients(Xf, inp)
         if n_s:
-            dX = np.asarray(self.model.state_derivative(Xf, kin.inp)).reshape(shape + (n_s,))
+            dX = np.asarray(self.model.state_derivative(Xf, inp)).reshape(shape + (n_s,))
         else:
             dX = np.zeros(shape + (0,))
+        if self.lifting_line is not None and not self._noncirculatory:
+            # the steady model resolves its polar in the flow it sees: turn it back into the geometric
+            # relative wind the loads are resolved in (the other models' drag tilt does it): induced drag
+            CD = CD - kin.alpha_i.reshape(-1) * CL
+        if self._factor is not None:
+            nc = self._pitch_rate_lift(inp)
+            F = np.tile(self._factor, int(np.size(CL)) // self.n_strips)
+            CL = nc + F * (CL - nc)
         coeffs = tuple(np.reshape(a, shape) for a in (CL, CD, CM))
         return self.loads(kin, *coeffs), dX, coeffs, kin
+
+    # ---- three-dimensional corrections -------------------------------------------------------------
+    def _with_angle(self, inp, alpha_i):
+        """The strip inputs with the induced angles added to the section models' angle (the loads
+        stay resolved in the geometric relative wind: ``theta_geo`` unchanged)."""
+        return self._StripInput(U=inp.U, b=inp.b, alpha_34=inp.alpha_34 + alpha_i, theta_dot=inp.theta_dot,
+                                theta_geo=inp.theta_geo)
+
+    def _pitch_rate_lift(self, inp):
+        """The models' non-circulatory lift pi T_u theta_dot (none in the steady model)."""
+        if not self._noncirculatory:
+            return 0.0
+        return math.pi * inp.T_u * inp.theta_dot
+
+    def _induced(self, state, kin: StripKinematics, Xf):
+        """The induced angles (..., n_strip) of the lifting line (:mod:`flexwing.aero.induced`)."""
+        ll = self.lifting_line
+        n = self.n_strips
+        shape = kin.q.shape
+        inp = kin.inp
+        K = ll.operator(state, kin.e3)
+        model = self.model
+
+        def circulation(a, base):
+            if base is None:
+                ip, X = self._with_angle(inp, a.reshape(-1)), Xf
+            else:
+                sl = slice(base * n, (base + 1) * n)
+                ip = self._StripInput(U=inp.U[sl].real, b=inp.b[sl].real, alpha_34=inp.alpha_34[sl].real + a,
+                                      theta_dot=inp.theta_dot[sl].real, theta_geo=inp.theta_geo[sl].real)
+                X = None if Xf is None else Xf[sl].real
+            CL = model.coefficients(model.steady_state(ip) if X is None else X, ip)[0]
+            G = ip.U * ip.b * (CL - self._pitch_rate_lift(ip))  # 1/2 U c CL_c
+            return G.reshape(shape if base is None else (n,))
+
+        parts = [inp.U, inp.alpha_34, inp.theta_dot] + ([] if Xf is None else list(Xf.T))
+        inputs_real = np.stack([np.asarray(p).real for p in parts], axis=-1).reshape(shape + (-1,))
+        complex_step = any(np.iscomplexobj(p) for p in parts + [K])
+        return ll.solve(K, inp.U.reshape(shape), circulation, inputs_real, complex_step=complex_step)
 
     def steady_states(self, state) -> np.ndarray:
         """The lag states (n_strip, n_s) at rest in ``state`` (where their derivatives vanish)."""
         if self.n_states == 0:
             return np.zeros((self.n_strips, 0))
-        return np.asarray(self.model.steady_state(self.kinematics(state).inp)).real
+        kin = self.kinematics(state)
+        inp = kin.inp
+        if self.lifting_line is not None:
+            inp = self._with_angle(inp, self._induced(state, kin, None).reshape(-1))
+        return np.asarray(self.model.steady_state(inp)).real
 
     def stations(self, state) -> np.ndarray:
         """Chordwise (x) station of every strip's three-quarter chord in ``state``."""
@@ -278,12 +369,15 @@ class StripTheory:
         """What the strips see and give in ``state`` at rest (the static output)."""
         _, _, (CL, CD, CM), kin = self.evaluate(state)
         alpha = np.asarray(kin.inp.alpha_34).real
+        induced = np.zeros_like(alpha) if kin.alpha_i is None else np.asarray(kin.alpha_i).real
+        seen = alpha if kin.alpha_i is None else alpha + induced  # the angle the section models take
         return {
             "eta": self.beam.eta_mid[self.elements],
             "alpha_deg": np.rad2deg(alpha),
+            "induced_alpha_deg": np.rad2deg(induced),
             "cl": np.asarray(CL).real, "cd": np.asarray(CD).real, "cm": np.asarray(CM).real,
             "lift_per_span": np.asarray(kin.q * self.chord * CL).real,
-            "f_st": np.asarray(self.model.polar.f_st(alpha)).real,
+            "f_st": np.asarray(self.model.polar.f_st(seen)).real,
         }
 
 

@@ -117,14 +117,31 @@ class Clamp:
 @dataclass(frozen=True)
 class Store:
     """Concentrated mass on ``member`` (None: the first) at ``eta``.  ``offset`` = [aft of the
-    elastic axis, above it] (m); ``inertia`` about the store's centre of mass in section axes
-    [x, y, z] (kg m^2)."""
+    elastic axis, above it] (m), or ``offset_xyz`` = [aft, spanwise (outboard), above] when given;
+    ``inertia`` about the store's centre of mass in section axes [x, y, z] (kg m^2), with the
+    ``inertia_products`` [J_xy, J_xz, J_yz]: the off-diagonal entries of that tensor
+    (J_xy = -integral of x y dm)."""
 
     eta: float
     mass: float
     offset: Vec2 = (0.0, 0.0)
     inertia: Vec3 = (0.0, 0.0, 0.0)
     member: Optional[str] = None
+    offset_xyz: Optional[Vec3] = None
+    inertia_products: Vec3 = (0.0, 0.0, 0.0)
+
+    @property
+    def offset_vector(self) -> Vec3:
+        """The centre of mass from the attachment, section axes [aft, spanwise, up] (m)."""
+        if self.offset_xyz is not None:
+            return tuple(float(v) for v in self.offset_xyz)
+        return (float(self.offset[0]), 0.0, float(self.offset[1]))
+
+    @property
+    def inertia_tensor(self):
+        """The 3 x 3 inertia tensor about the centre of mass, section axes (kg m^2), as nested tuples."""
+        (a, b, c), (xy, xz, yz) = self.inertia, self.inertia_products
+        return ((a, xy, xz), (xy, b, yz), (xz, yz, c))
 
 
 @dataclass(frozen=True)
@@ -141,10 +158,24 @@ class PointLoad:
 
 @dataclass(frozen=True)
 class Flight:
+    """Free stream (along +x), air density, root angle of attack, and gravity: ``gravity`` (m/s^2)
+    along the unit ``gravity_direction`` in global axes (down, -z, by default; a wing mounted
+    span-vertical in a wind tunnel has it along the span)."""
+
     speed: float = 0.0
     density: float = 1.225
     root_aoa_deg: float = 0.0
     gravity: float = 9.80665
+    gravity_direction: Vec3 = (0.0, 0.0, -1.0)
+
+    @property
+    def gravity_vector(self) -> tuple[float, float, float]:
+        """The gravitational acceleration (m/s^2), global axes."""
+        import math
+
+        d = tuple(float(v) for v in self.gravity_direction)
+        n = math.sqrt(sum(v * v for v in d))
+        return tuple(self.gravity * v / n for v in d)
 
 
 @dataclass(frozen=True)
@@ -171,12 +202,21 @@ class Damping:
 
 @dataclass(frozen=True)
 class Aero:
-    """Aerodynamic model choice: airfoil (built-in name or path), model name, constants."""
+    """Aerodynamic model choice: airfoil (built-in name or path), model name, constants, and the
+    three-dimensional corrections of the strips: the induced angles of a lifting line on the deformed
+    wing (``induced = "lifting-line"``, with its image in the plane y = 0 when ``mirror``), or a
+    tip-loss factor on the circulatory lift (``tip_loss = "exponential"`` with ``tip_loss_tau``, or
+    a table of (eta, factor) rows)."""
 
     airfoil: str = "flat_plate"
     model: str = "steady"
     constants: tuple[tuple[str, float], ...] = ()
     apparent_mass: bool = False  # the flat plate's added mass (Theodorsen's acceleration terms)
+    induced: str = "none"  # "none" | "lifting-line"
+    mirror: bool = True  # the lifting line's image in the plane y = 0 (wall, aircraft centre line)
+    tip_loss: str = "none"  # "none" | "exponential"
+    tip_loss_tau: Optional[float] = None
+    tip_loss_table: tuple[tuple[float, float], ...] = ()  # (eta, factor) rows
 
     def constant(self, name: str, default: float) -> float:
         return dict(self.constants).get(name, default)

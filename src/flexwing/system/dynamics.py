@@ -43,7 +43,7 @@ class Dynamics:
         self.X_shape = residual.X_shape
         n_s = self.X_shape[1]
         elements = residual.strips.elements if residual.strips is not None else np.zeros(0, int)
-        self.pattern: ColouredPattern = step_pattern(topo, elements, n_s)
+        self.pattern: ColouredPattern = step_pattern(topo, elements, n_s, coupled=residual.coupled_strips)
         F = topo.n_free_nodes
         w = np.ones((F, 6))
         w[:, :3] = 1.0 / residual.case.length_scale

@@ -68,7 +68,7 @@ def linearise(residual: Residual, state: BeamState, *, damping: np.ndarray | Non
     nq = residual.n_dof
     strips = residual.strips
     elements = strips.elements if strips is not None else np.zeros(0, int)
-    pattern = stability_pattern(residual.topology, elements, residual.n_states)
+    pattern = stability_pattern(residual.topology, elements, residual.n_states, coupled=residual.coupled_strips)
     J = cs_jacobian(lambda z: linearisation_residual(residual, state, X_eq, z), pattern, batched=True).toarray()
     na = X_eq.size if residual.n_states else 0
     K = J[:nq, :nq]

@@ -328,12 +328,19 @@ class Residual:
     # ---- tangents and matrices ---------------------------------------------------------------------
     def static_jacobian(self, state: BeamState, lam: float = 1.0):
         """Exact tangent dR/dq at rest (complex step, coloured), sparse."""
-        from flexwing.system.sparsity import structural_pattern
+        from flexwing.system.sparsity import coupled_structural_pattern, structural_pattern
 
         def fun(D):  # a batch of perturbations, one per colour
             return self.evaluate(self.perturbed(state, D), load_factor=lam)[0]
 
+        if self.coupled_strips:  # the lifting line: every strip depends on every strip
+            return cs_jacobian(fun, coupled_structural_pattern(self.topology, self.strips.elements), batched=True)
         return cs_jacobian(fun, structural_pattern(self.topology), batched=True)
+
+    @property
+    def coupled_strips(self) -> bool:
+        """Whether the strips' loads are coupled (the lifting line): the tangents' patterns grow."""
+        return self.strips is not None and self.strips.coupled
 
     def mass_matrix(self, state: BeamState) -> np.ndarray:
         """Mass matrix on the unknowns (dense): T^T M_n T of the nodal rigid-body blocks."""
