@@ -123,7 +123,8 @@ PUBLISHED = {
 
 
 def test_all_shipped_cases_are_tested():
-    assert set(shipped_cases()) == set(PUBLISHED)
+    # pazy (stations, point masses): its data and round trip are checked in tests/validation/test_pazy.py
+    assert set(shipped_cases()) == set(PUBLISHED) | {"pazy"}
 
 
 @pytest.mark.parametrize("name", sorted(PUBLISHED))

@@ -71,10 +71,12 @@ def _bases() -> list[dict]:
 BASES = _bases()
 
 # leaves that must stay inside a range (by key name); everything numeric else only needs to be finite
-POSITIVE = {"span", "chord", "GJ", "EI_flap", "EI_lag", "mass", "inertia_twist", "EA", "GA_chord", "GA_flap",
+POSITIVE = {"span", "chord", "GJ", "EI_flap", "EI_lag", "EA", "GA_chord", "GA_flap",
             "A1", "A2", "b1", "b2", "tau_p", "tau_f", "pitch_rate_moment"}
-NON_NEGATIVE = {"inertia_flap", "inertia_lag", "speed", "density", "gravity", "rayleigh_mass",
-                "rayleigh_stiffness", "max_cutbacks"}
+# a section may carry no mass (it is all in point masses): "mass" is only out of range below zero there
+# (a store's mass must be positive, but a negative one is out of range for both)
+NON_NEGATIVE = {"mass", "inertia_twist", "inertia_flap", "inertia_lag", "speed", "density", "gravity",
+                "rayleigh_mass", "rayleigh_stiffness", "max_cutbacks"}
 FRACTION = {"eta", "elastic_axis", "mass_axis", "aero_center"}
 AT_LEAST_ONE = {"elements", "max_iterations", "load_steps"}
 REQUIRED = {("wing", "elements"), ("section", "chord"), ("section", "GJ"), ("section", "EI_flap"),

@@ -89,6 +89,9 @@ def test_loader_accepts_every_documented_key(key):
         target = doc["sections"][0]
     elif table in ("store", "load"):
         target = doc[table][0]
+    elif table == "aero.tip_loss_table":
+        doc["aero"]["tip_loss_table"] = [{"eta": 0.0, "factor": 1.0}, {"eta": 1.0, "factor": 0.0}]
+        target = doc["aero"]["tip_loss_table"][0]
     else:
         target = doc.setdefault(table, {}) if table else doc
     target[name] = {"not": "a value"}
@@ -110,6 +113,10 @@ def test_loader_rejects_an_undocumented_key(table):
         station = member.pop("section")
         member["sections"] = [{"eta": 0.0} | station, {"eta": 1.0} | station]
         target = member["sections"][1]
+    if table == "aero.tip_loss_table":
+        doc.pop(table, None)
+        doc["aero"]["tip_loss_table"] = [{"eta": 0.0, "factor": 1.0}, {"eta": 1.0, "factor": 0.0}]
+        target = doc["aero"]["tip_loss_table"][1]
     if table == "sections":
         doc.pop("section")
         doc["sections"] = [{"eta": 0.0, "chord": 1, "GJ": 1, "EI_flap": 1, "EI_lag": 1, "mass": 1,
@@ -143,3 +150,5 @@ def test_schema_defaults_are_the_model_defaults(table):
 def test_aero_defaults_are_the_model_defaults():
     schema = TABLES["aero"][1].model_fields
     assert (schema["airfoil"].default, schema["model"].default) == (model.Aero().airfoil, model.Aero().model)
+    for name in ("induced", "mirror", "tip_loss", "tip_loss_tau"):
+        assert schema[name].default == getattr(model.Aero(), name), name

@@ -51,6 +51,7 @@ DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "polars"
 BUILTIN = {
     "naca0012": "naca0012.csv",
     "naca0012_re5e6": "naca0012_re5e6.csv",
+    "naca0018": "naca0018.csv",
     "naca6315": "naca6315.csv",
 }
 FINE_STEP = math.radians(0.05)
@@ -523,8 +524,8 @@ def builtin_names() -> tuple[str, ...]:
 
 
 def load_polar(source) -> Polar:
-    """A :class:`Polar` from a built-in name (``naca0012``, ``naca0012_re5e6``, ``naca6315``,
-    ``flat_plate``) or the path of a polar file (CSV or whitespace ``.dat`` with a header)."""
+    """A :class:`Polar` from a built-in name (``naca0012``, ``naca0012_re5e6``, ``naca0018``,
+    ``naca6315``, ``flat_plate``) or the path of a polar file (CSV or whitespace ``.dat`` with a header)."""
     if isinstance(source, Polar):
         return source
     text = str(source)

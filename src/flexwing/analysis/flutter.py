@@ -15,7 +15,9 @@ part, assignment by the Hungarian method), not by sorting frequencies.  With
 Theodorsen function in place of the models' Jones approximation (:mod:`flexwing.analysis.pk`).
 Flutter is the first crossing of the imaginary axis by an oscillatory branch, divergence that
 of a real eigenvalue; each crossing is refined by the Illinois (regula falsi)
-method to the requested speed tolerance.
+method to the requested speed tolerance.  Every crossing of an oscillatory branch along the sweep
+is listed too (``crossings``: the onset and the offset of a hump mode, each with its branch and
+frequency), refined the same way after flutter and divergence.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import numpy as np
 from flexwing.analysis.modal import nodal_shapes
 from flexwing.analysis.static import solve_static
 from flexwing.errors import ConvergenceError, InputError
-from flexwing.results.flutter import FlutterResult, SpeedPoint
+from flexwing.results.flutter import Crossing, FlutterResult, SpeedPoint
 from flexwing.model import Case
 from flexwing.numerics import linear_assignment
 from flexwing.solvers.eigen import Eigen, state_space_eigen
@@ -320,6 +322,46 @@ def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, toleranc
     elif failed and approach == "nonlinear":
         messages.append(f"static equilibrium lost at {failed[0]:.4g} m/s (divergence or limit point)")
 
+    # ---- every crossing of an oscillatory branch (after flutter and divergence, which they leave as
+    # they were): onset where the branch turns unstable, offset where it is stable again
+    crossings = []
+    first = crossing[0] if crossing and flutter is not None else None
+    for j in range(branches.shape[1]):
+        unstable = sig[:, j] > GROWTH_TOL * np.abs(branches[:, j])
+        for i in np.flatnonzero(unstable[1:] != unstable[:-1]) + 1:
+            if not (oscillatory_branch[j] or _oscillatory(branches[i, j:j + 1])[0]):
+                continue
+            kind = "onset" if unstable[i] else "offset"
+            if first == (i, j) and refine:
+                crossings.append(Crossing(flutter, flutter_f, kinds[j], kind, j + 1, orders[j], refine))
+                continue
+            sign = 1.0 if kind == "onset" else -1.0
+            ref_val = branches[i - 1, j]
+            prev_pt = points[i - 1]
+            k = _match(np.array([ref_val]), _vec_of(prev_pt.eigen, ref_val)[:, None], prev_pt.eigen)[0]
+            ref_vec = prev_pt.eigen.vectors[:, [k]]
+
+            def rate(pt, ref_vec=ref_vec, ref_val=ref_val, sign=sign):
+                kk = _match(np.array([ref_val]), ref_vec, pt.eigen)[0]
+                return sign * float(pt.eigen.values[kk].real)
+
+            def frequency(pt, ref_vec=ref_vec, ref_val=ref_val):
+                kk = _match(np.array([ref_val]), ref_vec, pt.eigen)[0]
+                return float(abs(pt.eigen.values[kk].imag) / (2 * np.pi))
+
+            if refine:
+                lo, hi = refine_crossing(i, rate)
+                crossings.append(Crossing(float(0.5 * (lo + hi)), frequency(ev.at(hi)), kinds[j], kind, j + 1,
+                                          orders[j], True))
+            else:  # linear in the growth rate between the two speeds
+                a, b = points[i - 1], points[i]
+                ra, rb = rate(a), rate(b)
+                w = ra / (ra - rb) if rb != ra else 0.5
+                crossings.append(Crossing(float(a.speed + w * (b.speed - a.speed)),
+                                          float((1 - w) * frequency(a) + w * frequency(b)), kinds[j], kind, j + 1,
+                                          orders[j], False))
+    crossings.sort(key=lambda c: (c.speed, c.branch))
+
     return FlutterResult(
         approach=approach, u0=u0, points=tuple(points), branches=branches,
         branch_kinds=tuple(kinds), branch_orders=tuple(orders),
@@ -327,6 +369,7 @@ def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, toleranc
         divergence_speed=divergence, flutter_equilibrium=fl_eq, flutter_vector=fl_vec,
         failed_speeds=tuple(failed), messages=tuple(messages),
         lift_deficiency=lift_deficiency if isinstance(lift_deficiency, str) else "custom",
+        crossings=tuple(crossings),
     )
 
 

@@ -216,13 +216,12 @@ def parse_override(item: str) -> tuple[str, object]:
 def load_case_arg(args):
     """The case of a command's arguments: a case file path or a shipped case's name (see
     :func:`flexwing.io.case_file.load_case`), with the ``--set`` overrides applied in order."""
-    from flexwing.io.case_file import load_case, set_case_value
+    from flexwing.io.case_file import load_case, set_case_values
 
     case = load_case(args.case)
-    for item in getattr(args, "overrides", None) or ():
-        key, value = parse_override(item)
-        case = set_case_value(case, key, value)
-    return case
+    items = [parse_override(item) for item in getattr(args, "overrides", None) or ()]
+    # validated together: keys that go together (aero.tip_loss and aero.tip_loss_tau) change together
+    return set_case_values(case, items) if items else case
 
 
 def case_changes(args) -> list[str]:

@@ -17,7 +17,7 @@ TIME = Bounds(0.0, 1e5, unit="s")
 
 def register(sub) -> None:
     p = sub.add_parser("polar", help="a polar's Risø quantities (alpha0, CLa, CD0, CM0, f_st, CL_fs, x_st)")
-    p.add_argument("airfoil", metavar="AIRFOIL", help="built-in name (naca0012, naca0012_re5e6, naca6315, "
+    p.add_argument("airfoil", metavar="AIRFOIL", help="built-in name (naca0012, naca0012_re5e6, naca0018, naca6315, "
                                                       "flat_plate) or the path of a polar file")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("--plot", metavar="FILE.png", help="draw the polar and its separation quantities (.png, .svg, .pdf)")

@@ -51,6 +51,7 @@ def flutter_document(res) -> dict:
         "flutter_frequency_hz": res.flutter_frequency_hz,
         "flutter_mode": res.flutter_mode,
         "divergence_speed": res.divergence_speed,
+        "crossings": [c.as_dict() for c in res.crossings],
         "modes": [{"kind": k, "order": o} for k, o in zip(res.branch_kinds, res.branch_orders)],
         "sweep": [
             {"speed": float(U),
@@ -111,6 +112,9 @@ def run_flutter(args) -> int:
             print(f"  flutter frequency  {res.flutter_frequency_hz:.3f} Hz ({res.flutter_mode} mode)")
         ds = f"none in {swept}" if res.divergence_speed is None else f"{res.divergence_speed:.2f} m/s"
         print(f"  divergence speed   {ds}")
+        if len(res.crossings) > 1 or any(c.kind == "offset" for c in res.crossings):
+            for c in res.crossings:
+                print(f"  {c.kind:<7} {c.speed:7.2f} m/s  {c.frequency_hz:8.3f} Hz  branch {c.branch} ({c.mode} {c.order})")
         for m in res.messages:
             print(f"  note: {m}")
     if res.failed_speeds and res.flutter_speed is None:

@@ -1,5 +1,6 @@
 """Frequencies and damping versus airspeed (:func:`flexwing.analysis.flutter.flutter_sweep`):
-the eigenvalues at each speed, the tracked branches, flutter and divergence."""
+the eigenvalues at each speed, the tracked branches, flutter and divergence, and every crossing of
+the imaginary axis along the sweep (the onset and offset of a hump mode)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,27 @@ class SpeedPoint:
     speed: float
     eigen: Eigen
     equilibrium: object | None  # StaticResult or None (linear approach)
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """An oscillatory branch crossing the imaginary axis: ``kind`` "onset" (it becomes unstable as the
+    speed rises) or "offset" (stable again), at ``speed`` (m/s) and ``frequency_hz``; ``mode`` the
+    branch's kind (as ``flutter_mode``), ``branch`` its index among the tracked branches (from 1) and
+    ``order`` its mode's order within its kind; ``refined``: to the sweep's speed tolerance (else
+    interpolated linearly between the two speeds around it)."""
+
+    speed: float
+    frequency_hz: float
+    mode: str
+    kind: str
+    branch: int
+    order: int = 1
+    refined: bool = True
+
+    def as_dict(self) -> dict:
+        return {"speed": self.speed, "frequency_hz": self.frequency_hz, "mode": self.mode, "kind": self.kind,
+                "branch": self.branch, "order": self.order, "refined": self.refined}
 
 
 @dataclass(frozen=True, eq=False)
@@ -35,6 +57,7 @@ class FlutterResult:
     failed_speeds: tuple[float, ...] = ()
     messages: tuple[str, ...] = field(default_factory=tuple)
     lift_deficiency: str = "jones"
+    crossings: tuple[Crossing, ...] = ()  # every onset and offset along the sweep, by speed
 
     @property
     def speeds(self) -> np.ndarray:

@@ -287,6 +287,14 @@ def _frames(dX: np.ndarray, R_pitch: np.ndarray):
     return L0, np.stack((e1, e2, e3), axis=-1), sign
 
 
+def _gravity(flight) -> np.ndarray:
+    """The gravitational acceleration vector: ``gravity`` along ``gravity_direction``."""
+    d = tuple(getattr(flight, "gravity_direction", (0.0, 0.0, -1.0)))
+    if d == (0.0, 0.0, -1.0):
+        return np.array([0.0, 0.0, -flight.gravity])
+    return np.array(flight.gravity_vector, float)
+
+
 def build_beam(case: Case) -> BeamModel:
     """Discretise the members of ``case`` into two-node geometrically exact beam elements."""
     pitch = np.deg2rad(case.flight.root_aoa_deg)
@@ -390,8 +398,12 @@ def build_beam(case: Case) -> BeamModel:
         i = int(mm.nodes[local])
         e = int(mm.elements[min(max(local - 1, 0), mm.elements.size - 1)])  # frame of the inboard element
         Ee = E[e]
-        o = np.array([chord_sign[e] * st.offset[0], 0.0, st.offset[1]])
+        cs = chord_sign[e]
+        D = np.array([cs, cs, 1.0])  # section axes (aft, spanwise, up) -> the element's frame
+        o = D * np.asarray(st.offset_vector, float)
         Jc = np.diag(st.inertia).astype(float)
+        if any(st.inertia_products):
+            Jc = D[:, None] * np.asarray(st.inertia_tensor, float) * D[None, :]
         Jn = Jc + st.mass * (o @ o * np.eye(3) - np.outer(o, o))
         mass[i] += st.mass
         S[i] += Ee @ (st.mass * o)
@@ -411,7 +423,7 @@ def build_beam(case: Case) -> BeamModel:
         X0=X, eta=node_eta, conn=conn, L0=L0, E=E, E_quat=E_quat, C=C,
         chord=props["chord"], elastic_axis=props["elastic_axis"], aero_center=props["aero_center"],
         mass=mass, S=S, J=J,
-        gravity=np.array([0.0, 0.0, -case.flight.gravity]),
+        gravity=_gravity(case.flight),
         load_node=np.array(ln, int), load_force=np.array(lf, float).reshape(-1, 3),
         load_moment=np.array(lm, float).reshape(-1, 3), load_follower=np.array(lfol, bool),
         store_node=np.array(store_nodes, int), root_pitch=pitch,

@@ -33,7 +33,7 @@ from flexwing.io.case_file.messages import Problem, _format, _key_lines, _line_o
 from flexwing.io.case_file.overrides import _assign, _split_key
 from flexwing.io.case_file.toml_writer import _show, document_to_toml, toml_value  # noqa: F401  (toml_value: the reference)
 
-__all__ = ["CaseError", "CaseWarning", "case_to_toml", "load_case", "loads_case", "set_case_value",
+__all__ = ["CaseError", "CaseWarning", "case_to_toml", "load_case", "loads_case", "set_case_value", "set_case_values",
            "shipped_cases"]
 
 
@@ -107,6 +107,26 @@ def set_case_value(case: Case, key: str, value: Any) -> Case:
     new = _validate(doc, name=name, base_dir=Path.cwd(), source="", lines={})
     kept = [ln for ln in case.source.splitlines() if ln.startswith("# override: ")]
     header = "\n".join(kept + [f"# override: {key} = {_show(value, limit=200)}"])
+    return replace(new, source=f"{header}\n{case_to_toml(new)}")
+
+
+def set_case_values(case: Case, items) -> Case:
+    """``case`` with several dotted keys replaced, in order, and validated once at the end: keys that
+    go together (``aero.tip_loss`` and ``aero.tip_loss_tau``) can be changed together.  ``items``:
+    (key, value) pairs; one pair is :func:`set_case_value`."""
+    items = [(k, v) for k, v in items]
+    if len(items) <= 1:
+        return set_case_value(case, *items[0]) if items else case
+    doc = case_to_document(case)
+    shown = []
+    for key, value in items:
+        value = _plain(value)
+        _assign(doc, _split_key(key), value, key)
+        shown.append((key, value))
+    name = "override " + ", ".join(f"{k} = {_show(v)}" for k, v in shown)
+    new = _validate(doc, name=name, base_dir=Path.cwd(), source="", lines={})
+    kept = [ln for ln in case.source.splitlines() if ln.startswith("# override: ")]
+    header = "\n".join(kept + [f"# override: {k} = {_show(v, limit=200)}" for k, v in shown])
     return replace(new, source=f"{header}\n{case_to_toml(new)}")
 
 

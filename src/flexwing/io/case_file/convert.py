@@ -69,7 +69,9 @@ def _to_case(doc: CaseDocument, source: str) -> Case:
         loads=tuple(_make(PointLoad, ld) for ld in doc.load),
         flight=_make(Flight, doc.flight),
         damping=_make(Damping, doc.damping),
-        aero=Aero(airfoil=a.airfoil, model=a.model, constants=constants, apparent_mass=a.apparent_mass),
+        aero=Aero(airfoil=a.airfoil, model=a.model, constants=constants, apparent_mass=a.apparent_mass,
+                  induced=a.induced, mirror=a.mirror, tip_loss=a.tip_loss, tip_loss_tau=a.tip_loss_tau,
+                  tip_loss_table=tuple((r.eta, r.factor) for r in a.tip_loss_table)),
         solver=_make(Solver, doc.solver),
         source=source,
     )
@@ -92,6 +94,22 @@ def _section_keys(holder: dict, sections, prefix: str = "") -> None:
         holder["section"] = _table(sections[0], TABLES[prefix + "section"][1])
     else:
         holder["sections"] = [_table(st, TABLES[prefix + "sections"][1]) for st in sections]
+
+
+def _three_dimensional(aero: Aero) -> dict:
+    """The ``[aero]`` keys of the strips' three-dimensional corrections that differ from the defaults."""
+    out: dict = {}
+    if aero.induced != "none":
+        out["induced"] = aero.induced
+    if not aero.mirror:
+        out["mirror"] = False
+    if aero.tip_loss != "none":
+        out["tip_loss"] = aero.tip_loss
+    if aero.tip_loss_tau is not None:
+        out["tip_loss_tau"] = float(aero.tip_loss_tau)
+    if aero.tip_loss_table:
+        out["tip_loss_table"] = [{"eta": float(e), "factor": float(f)} for e, f in aero.tip_loss_table]
+    return out
 
 
 def case_to_document(case: Case) -> dict:
@@ -119,11 +137,19 @@ def case_to_document(case: Case) -> dict:
     for name, items in (("store", case.stores), ("load", case.loads)):
         if items:
             doc[name] = [_table(x, TABLES[name][1]) for x in items]
+    for store in doc.get("store", []):  # the keys of full inertia only where they say something
+        if not any(store.get("inertia_products", ())):
+            store.pop("inertia_products", None)
+        if "offset_xyz" in store:
+            store.pop("offset", None)
     for name in ("flight", "damping"):
         doc[name] = _table(getattr(case, name), TABLES[name][1])
+    if list(doc["flight"].get("gravity_direction", ())) == [0.0, 0.0, -1.0]:
+        doc["flight"].pop("gravity_direction")
     doc["aero"] = {"airfoil": case.aero.airfoil, "model": case.aero.model} | dict(case.aero.constants)
     if case.aero.apparent_mass:
         doc["aero"]["apparent_mass"] = True
+    doc["aero"] |= _three_dimensional(case.aero)
     doc["solver"] = _table(case.solver, TABLES["solver"][1])
     return doc
 

@@ -35,6 +35,19 @@ def flutter_dataset(res, case=None, doc=None):
         "u0": _var((), nan(res.u0), "m/s", "prestress speed U0 of the incremental approach (NaN: not used)"),
         "failed_speed": _var(("failed",), np.asarray(res.failed_speeds, float), "m/s", "speeds where the analysis stopped"),
     }
+    cr = getattr(res, "crossings", ())
+    data |= {
+        "crossing_speed": _var(("crossing",), np.array([c.speed for c in cr], float), "m/s",
+                               "speed of each crossing of the imaginary axis by an oscillatory branch"),
+        "crossing_frequency_hz": _var(("crossing",), np.array([c.frequency_hz for c in cr], float), "Hz",
+                                      "frequency of the branch at the crossing"),
+        "crossing_kind": _var(("crossing",), np.array([c.kind for c in cr], dtype=str), None,
+                              "onset (the branch turns unstable as the speed rises) or offset (stable again)"),
+        "crossing_branch": _var(("crossing",), np.array([c.branch for c in cr], np.int32), None,
+                                "the tracked branch that crosses (from 1)"),
+        "crossing_refined": _var(("crossing",), np.array([c.refined for c in cr], bool), None,
+                                 "refined to the speed tolerance (else interpolated between two speeds)"),
+    }
     coords = {"speed": ("speed", speeds, {"units": "m/s", "long_name": "airspeed"}),
               "branch": ("branch", np.arange(1, nb + 1), {"long_name": "tracked branch, from 1"}),
               "branch_kind": ("branch", np.array(res.branch_kinds, dtype=str), {"long_name": "kind of the branch's mode at the first speed"}),
@@ -97,17 +110,27 @@ def flutter_from(ds, case, beam):
     if "flutter_equilibrium_position" in ds and beam is not None:
         fl_eq = _equilibrium(case, beam, _state(ds, "flutter_equilibrium_"), ds["flutter_equilibrium_speed"].values)
     messages = ds.attrs.get("messages", "")
+    kinds = tuple(str(k) for k in ds["branch_kind"].values)
+    orders = tuple(int(o) for o in ds["branch_order"].values)
+    crossings = ()
+    if "crossing_speed" in ds:
+        from flexwing.results.flutter import Crossing
+
+        crossings = tuple(
+            Crossing(float(u), float(f), kinds[int(b) - 1], str(k), int(b), orders[int(b) - 1], bool(r))
+            for u, f, k, b, r in zip(ds["crossing_speed"].values, ds["crossing_frequency_hz"].values,
+                                     ds["crossing_kind"].values, ds["crossing_branch"].values,
+                                     ds["crossing_refined"].values))
     return FlutterResult(
         approach=str(ds.attrs.get("approach", "")), u0=opt("u0"), points=tuple(points),
         branches=ds["eigenvalue_real"].values + 1j * ds["eigenvalue_imag"].values,
-        branch_kinds=tuple(str(k) for k in ds["branch_kind"].values),
-        branch_orders=tuple(int(o) for o in ds["branch_order"].values),
+        branch_kinds=kinds, branch_orders=orders,
         flutter_speed=opt("flutter_speed"), flutter_frequency_hz=opt("flutter_frequency_hz"),
         flutter_mode=str(ds.attrs.get("flutter_mode", "")) or None, divergence_speed=opt("divergence_speed"),
         flutter_equilibrium=fl_eq, flutter_vector=vec,
         failed_speeds=tuple(float(u) for u in ds["failed_speed"].values),
         messages=tuple(messages.split("\n")) if messages else (),
-        lift_deficiency=str(ds.attrs.get("lift_deficiency", "jones")))
+        lift_deficiency=str(ds.attrs.get("lift_deficiency", "jones")), crossings=crossings)
 
 
 def flutter_tables(ds) -> dict[str, list[dict]]:

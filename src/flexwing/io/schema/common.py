@@ -14,7 +14,7 @@ from pydantic_core import PydanticCustomError
 
 
 #: airfoils known by name (``[aero] airfoil``); anything else must be a polar file
-BUILTIN_AIRFOILS = ("naca0012", "naca0012_re5e6", "naca6315", "flat_plate")
+BUILTIN_AIRFOILS = ("naca0012", "naca0012_re5e6", "naca0018", "naca6315", "flat_plate")
 #: aerodynamic models (``[aero] model``)
 AERO_MODELS = ("riso", "wagner", "quasi-steady", "steady")
 #: Jones' approximation of the Wagner function, the default indicial constants

@@ -11,7 +11,7 @@ from pydantic import Field, field_validator, model_validator
 from flexwing.io.schema.common import NO_VALUE, Table, did_you_mean, key, problem
 from flexwing.io.schema.structure import ClampTable, JointTable, MemberTable, parse_member_point
 from flexwing.io.schema.tables import (AeroTable, DampingTable, FlightTable, LoadTable, SectionTable, SolverTable,
-                                       StationTable, StoreTable, WingTable, check_stations)
+                                       StationTable, StoreTable, TipLossRowTable, WingTable, check_stations)
 
 
 class CaseDocument(Table):
@@ -142,6 +142,7 @@ TABLES = {
     "flight": ("[flight]", FlightTable),
     "damping": ("[damping]", DampingTable),
     "aero": ("[aero]", AeroTable),
+    "aero.tip_loss_table": ("[[aero.tip_loss_table]]", TipLossRowTable),
     "solver": ("[solver]", SolverTable),
 }
 

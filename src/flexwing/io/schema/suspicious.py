@@ -52,7 +52,7 @@ def _check_sections(doc: CaseDocument) -> Iterator[tuple[str, str]]:
     section.GJ, EI_flap, EI_lag, EA, GA_chord, GA_flap: differs from the diagonal of a given
     stiffness matrix (the matrix is used)"""
     for name, s in _section_tables(doc):
-        r = math.sqrt(s.inertia_twist / s.mass)
+        r = math.sqrt(s.inertia_twist / s.mass) if s.mass > 0 else 0.0
         if r > s.chord:
             yield (f"{name}.inertia_twist", f"radius of gyration sqrt(inertia_twist/mass) = {r:.3g} m exceeds the "
                                             f"chord {s.chord:g} m: inertia_twist is in kg m (per unit length)")
@@ -76,9 +76,10 @@ def _check_stores_and_loads(doc: CaseDocument) -> Iterator[tuple[str, str]]:
         if (st.member or first, st.eta) in clamped and (doc.wing is not None or doc.clamp):
             yield (f"store[{i}].eta", "the store is at the clamped root: it has no effect" if doc.wing is not None
                    else "the store is at a clamped point: it has no effect")
-        if math.hypot(*st.offset) > 5 * chord:
-            yield (f"store[{i}].offset", f"offset {st.offset} m is more than 5 chords from the elastic axis; "
-                                         "offset is in metres")
+        given = ("offset_xyz", st.offset_xyz) if st.offset_xyz is not None else ("offset", st.offset)
+        if math.hypot(*given[1]) > 5 * chord:
+            yield (f"store[{i}].{given[0]}", f"{given[0]} {given[1]} m is more than 5 chords from the elastic axis; "
+                                             f"{given[0]} is in metres")
         ix, iy, iz = st.inertia
         if ix + iy < iz or iy + iz < ix or iz + ix < iy:
             yield (f"store[{i}].inertia", f"{st.inertia} breaks the triangle inequality of a rigid body's "

@@ -60,10 +60,10 @@ class SectionTable(Table):
     GJ: float = key("torsional stiffness", unit="N m^2", gt=0)
     EI_flap: float = key("flap bending stiffness, out of the wing plane", unit="N m^2", gt=0)
     EI_lag: float = key("lag bending stiffness, in the wing plane", unit="N m^2", gt=0)
-    mass: float = key("mass per unit length", unit="kg/m", gt=0)
+    mass: float = key("mass per unit length (0: the mass is all in [[store]] point masses)", unit="kg/m", ge=0)
     inertia_twist: float = key(
         "mass moment of inertia per unit length about the elastic axis, including m d^2 of the "
-        "centre-of-mass offset d", unit="kg m", gt=0)
+        "centre-of-mass offset d", unit="kg m", ge=0)
     inertia_flap: float = key("rotary inertia per unit length about the chordwise axis, flap rotation", 0.0,
                               unit="kg m", ge=0)
     inertia_lag: float = key("rotary inertia per unit length about the vertical axis, lag rotation", 0.0,
@@ -150,9 +150,32 @@ class StoreTable(Table):
                      ge=0, le=1)
     mass: float = key("store mass", unit="kg", gt=0)
     offset: Vec2 = key("centre of mass [aft of the elastic axis, above it]", [0.0, 0.0], unit="m")
+    offset_xyz: Optional[Vec3] = key(
+        "centre of mass from the attachment point in section axes [aft, spanwise (toward the member's end), "
+        "above]: instead of offset, when it is off the section plane too", None, unit="m",
+        default_text="[offset[0], 0, offset[1]]")
     inertia: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] = key(
         "moments of inertia about the store's centre of mass, about section axes [x chordwise, y spanwise, "
         "z vertical]", [0.0, 0.0, 0.0], unit="kg m^2")
+    inertia_products: Vec3 = key(
+        "products of inertia about the centre of mass in section axes, the off-diagonal entries [J_xy, J_xz, "
+        "J_yz] of its inertia tensor (J_xy = -integral of x y dm; a Nastran CONM2 card's I21, I31, I32 with "
+        "their signs changed)", [0.0, 0.0, 0.0], unit="kg m^2")
+
+    @model_validator(mode="after")
+    def _one_offset_and_a_tensor(self):
+        if self.offset_xyz is not None and "offset" in self.model_fields_set:
+            raise problem("give offset [aft, above] or offset_xyz [aft, spanwise, above], not both",
+                          at=("offset_xyz",), value=self.offset_xyz, hint="remove one of them")
+        if any(self.inertia_products):
+            (a, b, c), (xy, xz, yz) = self.inertia, self.inertia_products
+            J = np.array([[a, xy, xz], [xy, b, yz], [xz, yz, c]], float)
+            low = float(np.linalg.eigvalsh(J).min())
+            if low < -1e-12 * max(float(np.abs(J).max()), 1e-300):
+                raise problem(f"with these products the inertia tensor is not positive semidefinite (principal "
+                              f"moment {low:.4g} kg m^2): not a body's inertia", at=("inertia_products",),
+                              value=self.inertia_products, hint="check the signs and units of the products")
+        return self
 
 
 class LoadTable(Table):
@@ -174,7 +197,20 @@ class FlightTable(Table):
     density: float = key("air density", 1.225, unit="kg/m^3", ge=0)
     root_aoa_deg: float = key("angle of attack of the root section (pitch about +y, nose up)", 0.0, unit="deg",
                               ge=-90, le=90)
-    gravity: float = key("gravitational acceleration along -z; 0 switches gravity off", 9.80665, unit="m/s^2", ge=0)
+    gravity: float = key("gravitational acceleration (along gravity_direction); 0 switches gravity off", 9.80665,
+                         unit="m/s^2", ge=0)
+    gravity_direction: Vec3 = key(
+        "direction of gravity in global axes (any length but zero): down, [0, 0, -1], for a wing in flight; "
+        "along the span, [0, -1, 0], for a wing mounted span-vertical from a wind-tunnel floor", [0.0, 0.0, -1.0],
+        allowed_text="not [0, 0, 0]")
+
+    @field_validator("gravity_direction")
+    @classmethod
+    def _direction(cls, d):
+        if not any(d):
+            raise problem("is zero: gravity needs a direction", value=d,
+                          hint="e.g. [0, 0, -1]; set gravity = 0 to switch it off")
+        return d
 
 
 class DampingTable(Table):
@@ -204,6 +240,18 @@ class DampingTable(Table):
 
 
 _CONSTANT = dict(default=None, default_text="model default")
+#: three-dimensional corrections of the strips (``[aero] induced``, ``tip_loss``)
+INDUCED = ("none", "lifting-line")
+TIP_LOSSES = ("none", "exponential")
+
+
+class TipLossRowTable(Table):
+    """``[[aero.tip_loss_table]]``: one row of a tabulated tip-loss factor F(eta) on the circulatory
+    lift (linear between rows, constant beyond the first and last)."""
+
+    eta: float = key("span fraction of the row along the member's undeformed reference line (0 root, 1 tip)",
+                     unit="span fraction", ge=0, le=1)
+    factor: float = key("factor F on the strip's circulatory lift at this eta", unit="-", ge=0, le=1)
 
 
 class AeroTable(Table):
@@ -228,6 +276,58 @@ class AeroTable(Table):
                               "the chord at mid-chord and pi rho b^4 / 8 in pitch (Theodorsen's acceleration "
                               "terms, which the seed leaves out); it acts in the dynamic and eigenvalue "
                               "analyses", False)
+    induced: Literal["none", "lifting-line"] = key(
+        "three-dimensional aerodynamics of the strips: none (strip theory), or the induced angle of a lifting line "
+        "on the deformed wing (Weissinger's three-quarter-chord method: horseshoe vortices on the quarter-chord "
+        "line, trailing along the free stream), which each strip's model adds to its angle in every analysis",
+        "none", allowed_text=" | ".join(INDUCED))
+    mirror: bool = key("the lifting line's image in the plane y = 0: a wing at a wind-tunnel wall or at an "
+                       "aircraft's centre line; false for a structure that spans both sides of it", True)
+    tip_loss: Literal["none", "exponential"] = key(
+        "tip-loss factor F on the strips' circulatory lift: none, or exponential F = 1 - exp(-tip_loss_tau "
+        "(1 - eta)) (Riso & Cesnik), eta the strip's span fraction; a [[aero.tip_loss_table]] gives F(eta) "
+        "instead", "none", allowed_text=" | ".join(TIP_LOSSES))
+    tip_loss_tau: Optional[float] = key("decay parameter tau of the exponential tip loss (Riso & Cesnik use "
+                                        "5.9-6.9 for the Pazy wing)", None, unit="-", gt=0,
+                                        default_text='(required with tip_loss = "exponential")')
+    tip_loss_table: list[TipLossRowTable] = key("rows (eta, factor) of a tabulated tip-loss factor", [])
+
+    @field_validator("induced", "tip_loss", mode="before")
+    @classmethod
+    def _known_choice(cls, value, info: ValidationInfo):
+        allowed = INDUCED if info.field_name == "induced" else TIP_LOSSES
+        if isinstance(value, str) and value not in allowed:
+            raise problem("must be one of " + ", ".join(allowed), value=value, hint=did_you_mean(value, allowed))
+        return value
+
+    @field_validator("tip_loss_table")
+    @classmethod
+    def _ascending(cls, rows):
+        if rows and len(rows) < 2:
+            raise problem("needs two or more rows", value=NO_VALUE, hint="or use tip_loss = \"exponential\"")
+        for i in range(1, len(rows)):
+            if rows[i].eta <= rows[i - 1].eta:
+                raise problem(f"eta must increase from row to row: not above tip_loss_table[{i - 1}].eta = "
+                              f"{rows[i - 1].eta!r}", at=(i, "eta"), value=rows[i].eta)
+        return rows
+
+    @model_validator(mode="after")
+    def _three_dimensional(self):
+        if self.tip_loss == "exponential" and self.tip_loss_tau is None:
+            raise problem('is required with tip_loss = "exponential"', at=("tip_loss_tau",),
+                          hint="e.g. tip_loss_tau = 6.0")
+        if self.tip_loss != "exponential" and self.tip_loss_tau is not None:
+            raise problem('goes with tip_loss = "exponential"', at=("tip_loss_tau",), value=self.tip_loss_tau,
+                          hint='set tip_loss = "exponential", or remove tip_loss_tau')
+        if self.tip_loss == "exponential" and self.tip_loss_table:
+            raise problem('give tip_loss = "exponential" or a [[aero.tip_loss_table]], not both',
+                          at=("tip_loss_table",), value=NO_VALUE, hint="remove one of them")
+        if self.induced != "none" and (self.tip_loss != "none" or self.tip_loss_table):
+            at = ("tip_loss",) if self.tip_loss != "none" else ("tip_loss_table",)
+            raise problem("a tip-loss factor and the lifting line both reduce the lift near the tip: choose one",
+                          at=at, value=self.tip_loss if self.tip_loss != "none" else NO_VALUE,
+                          hint='set tip_loss = "none" (and no tip_loss_table), or induced = "none"')
+        return self
 
     @field_validator("model", mode="before")
     @classmethod
