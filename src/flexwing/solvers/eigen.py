@@ -83,8 +83,14 @@ def state_space_eigen(lin, speed: float, *, keep_real: bool = True) -> Eigen:
     # B = diag(I, M, I): solve with M once and take the standard eigenproblem (faster than QZ)
     nf = lin.n_free
     A = lin.A.copy()
-    A[nf:2 * nf] = sla.solve(lin.M, A[nf:2 * nf], assume_a="pos")
-    w, V = sla.eig(A, overwrite_a=True, check_finite=False)
+    try:
+        A[nf:2 * nf] = sla.solve(lin.M, A[nf:2 * nf], assume_a="pos")
+        w, V = sla.eig(A, overwrite_a=True, check_finite=False)
+    except (sla.LinAlgError, np.linalg.LinAlgError):
+        # nodes without mass (M singular): the generalised problem, its infinite eigenvalues left out
+        (al, be), V = sla.eig(lin.A, lin.B, homogeneous_eigvals=True, check_finite=False)
+        finite = np.abs(be) > 1e-10 * np.abs(al)
+        w = np.where(finite, al / np.where(finite, be, 1.0), np.inf)
     ok = np.isfinite(w) & (w.imag >= -1e-9 * np.maximum(np.abs(w), 1.0))
     w, V = w[ok], V[:, ok]
     q = V[: lin.n_free]

@@ -376,10 +376,14 @@ class GeneralisedAlpha:
         C = self.sys.damping
         if C is not None:
             r_s = r_s + C @ v
-        if mass.ndim == 3:
-            vd = -np.linalg.solve(mass, r_s.reshape(-1, 6)[..., None])[..., 0].reshape(-1)
-        else:
-            vd = -np.linalg.solve(mass, r_s)
+        try:
+            if mass.ndim == 3:
+                vd = -np.linalg.solve(mass, r_s.reshape(-1, 6)[..., None])[..., 0].reshape(-1)
+            else:
+                vd = -np.linalg.solve(mass, r_s)
+        except np.linalg.LinAlgError:  # nodes without mass: their rates are algebraic, start them at rest
+            M = sla.block_diag(*mass) if mass.ndim == 3 else mass
+            vd = -np.linalg.lstsq(M, r_s, rcond=1e-12)[0]
         Xd = -r_X.reshape(X.shape)
         return StepState(float(t0), x, p, v, vd, vd.copy(), X, Xd, Xd.copy(), None, phi)
 

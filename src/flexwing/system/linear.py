@@ -153,7 +153,9 @@ def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: 
     from flexwing.solvers.eigen import structural_modes
 
     K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor)
-    w2, V = structural_modes(K_y, M_y, n, symmetric=symmetric)
+    # unknowns without mass (nodes whose mass is all elsewhere) have no mode of their own
+    massless = int(np.sum(~np.any(residual.mass_matrix(state) != 0.0, axis=1)))
+    w2, V = structural_modes(K_y, M_y, min(n, residual.n_dof - massless), symmetric=symmetric)
     return w2, T @ V
 
 
