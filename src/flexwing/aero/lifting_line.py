@@ -105,7 +105,7 @@ class MirrorPlane:
 # Biot-Savart kernels (complex-safe)
 # ---------------------------------------------------------------------------------------------
 def _dot(a, b):
-    return np.sum(a * b, axis=-1)
+    return np.einsum("...i,...i->...", a, b)
 
 
 def _cross(a, b):

@@ -465,6 +465,12 @@ def summary(ctx):
               "relative to the paper (not given for quantities that are themselves percentages).")
 
 
+def _pazy(ctx):
+    from flexwing.studies.reproduce.pazy import piece
+
+    piece(ctx)
+
+
 PIECES = (
     Piece("table1", "Table 1: natural frequencies", table1),
     Piece("fig03", "Fig. 3: static polar and separation quantities", fig03),
@@ -480,5 +486,6 @@ PIECES = (
     Piece("fig09d", "Fig. 9d: incremental flutter speed versus U0", fig09d),
     Piece("fig10", "Fig. 10: static shape and flutter mode", fig10),
     Piece("lco", "Post-flutter limit cycles", lco),
+    Piece("pazy", "The Pazy wing: strip theory, tip loss and the lifting line against the tests", _pazy),
     Piece("summary", "The paper's numbers beside flexwing's", summary, always=True),
 )

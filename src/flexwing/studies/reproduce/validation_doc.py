@@ -43,6 +43,13 @@ SECTIONS = (
      "Tang & Dowell wing with tip store and NACA 0012 (`tang_dowell_naca0012`, flutter 29.26 m/s about the "
      "nonlinear equilibrium), each run from the previous run's final state; the longer runs and the end of the "
      "branch near 30.5 m/s are in docs/time-marching.md."),
+    ("pazy_frequencies", "The Pazy wing: natural frequencies",
+     "Not in the seed paper: the benchmark of the AePW3 large-deflection group (shipped case `pazy`, UM/NAST's "
+     "beam model with skin). docs/three-dimensional-aerodynamics.md discusses these three tables."),
+    ("pazy_static_5deg", "The Pazy wing: static tip displacement at root angle 5°",
+     "Strip theory, Riso & Cesnik's tip loss and the lifting line on the deformed wing, against the test and "
+     "UM/NAST; % of the semispan."),
+    ("pazy_flutter", "The Pazy wing: the hump mode's onset and offset", ""),
 )
 MARK = "<!-- flexwing-validation"
 BEGIN_DATA = "## Data"

@@ -1,0 +1,149 @@
+"""The Pazy wing (shipped case ``pazy``) against its tests and UM/NAST.
+
+References (numbers transcribed with their sources in flexwing.studies.reproduce.pazy):
+- UM/NAST's equivalent beam of the wing with skin (Riso & Cesnik, AIAA 2022-2313, J. Aircraft 2023;
+  AePW3-LDWG): its frequencies, its static tip displacement without weight at 5 deg (tip loss;
+  spanwise lift slopes), its hump-mode boundaries at 5 deg;
+- the ground vibration test and the static aeroelastic tests (Avin et al., AIAA J. 2022), the
+  flutter tests (Drachinsky et al., AIAA J. 2022).
+
+Measured with flexwing (15 strips, the tunnel's weight along the span unless said otherwise):
+frequencies within 0.01 % of UM/NAST's (in-plane bending 0.18 %, the 1e7 N shear stiffness); at
+5 deg the hump mode's onset 42.57 m/s at 29.91 Hz with the lifting line (test 43 m/s, 29.9 Hz;
+UM/NAST 41.44 m/s, 31.10 Hz), 44.08 m/s at 30.34 Hz with tip loss; strip theory has no hump: its
+first flutter is a flap-dominated mode at 74.5 m/s, 10.4 Hz (the issue's 75 m/s, 10 Hz).  The static
+tip displacement is within 10 % of the test at 20 and 50 m/s but up to 20 % (lifting line) and 12 %
+(tip loss) above it at 30-45 m/s, where UM/NAST's two models are 9-16 % above it too (see
+docs/three-dimensional-aerodynamics.md for the numbers and what may cause the gap).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from flexwing.io.case_file import CaseWarning, case_to_toml, load_case, loads_case
+from flexwing.studies.reproduce import pazy as P
+
+
+def test_the_case_is_the_beam_model_of_the_sources():
+    """Loads without warnings; 15 elements whose nodes are the model's 16 stations; 15 point masses
+    (nodes 2-16 of inertia_skin1.xlsx: 0.3565955 kg less node 1's 0.0191186 kg on the clamp); the
+    sections carry none; it round-trips through its TOML."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CaseWarning)
+        case = load_case("pazy")
+        again = loads_case(case_to_toml(case))
+    from dataclasses import replace
+
+    assert replace(again, source="") == replace(case, source="")
+    assert case.wing.elements == 15 and len(case.stores) == 15
+    assert sum(s.mass for s in case.stores) == pytest.approx(0.3565955 - 0.0191186108, abs=2e-7)
+    assert all(s.mass == 0.0 for s in case.wing.sections)
+    from flexwing.structure.mesh import build_beam
+
+    beam = build_beam(case)
+    y = beam.X0[:, 1] if case.flight.root_aoa_deg == 0 else np.hypot(beam.X0[:, 0], beam.X0[:, 1])
+    assert y[-1] == pytest.approx(P.SEMISPAN, rel=1e-12)
+    assert np.diff(y)[:13] == pytest.approx(0.03825, rel=1e-6)  # the rib pitch
+
+
+def test_frequencies_against_um_nast_and_the_ground_vibration_test():
+    """Without weight the beam is UM/NAST's: OOP1-3 and T1 within 0.01 %, IP1 within 0.2 % (the
+    shear stiffness of 1e7 N, see the case's header).  Against the test (about the equilibrium
+    under the tunnel's weight along the span): OOP1 -3.4 %, OOP2 and T1 -0.3 %, OOP3 +1.8 %,
+    within the 4 % that UM/NAST itself departs from the test's deformed-wing rows (-4.5 % in
+    OOP1); the test's IP1 (60.7 Hz) no beam model finds below 100 Hz and is not asserted."""
+    free, tunnel = P.frequencies(False), P.frequencies(True)
+    for label, kind, order, gvt, nast in P.FREQUENCIES:
+        assert free[(kind, order)] == pytest.approx(nast, rel=2e-3 if kind == "lag" else 1e-4), label
+        if kind != "lag":
+            assert tunnel[(kind, order)] == pytest.approx(gvt, rel=0.04), label
+    assert tunnel[("flap", 1)] < free[("flap", 1)]  # the weight compresses the upright wing
+
+
+SPEEDS = (20.0, 30.0, 40.0, 50.0)
+
+
+@pytest.fixture(scope="module")
+def paths():
+    return {m: P.static_path(m, SPEEDS) for m in ("tip-loss", "lifting-line")}
+
+
+def test_static_tip_displacement_at_5_deg(paths):
+    """Within 10 % of the test at 20 and 50 m/s with the lifting line and with tip loss (measured:
+    +3.4, +7.1 % and -3.0, -3.1 %); between them, where the test's displacement is below both of
+    UM/NAST's models (+9 to +16 %), within 25 % (measured: lifting line up to +20 %, tip loss
+    +12 %), above the test as UM/NAST is."""
+    for m, path in paths.items():
+        for U, got in zip(SPEEDS, path):
+            test, ja, jfs = P.STATIC_5DEG[U]
+            assert got is not None, (m, U)
+            tol = 0.10 if U in (20.0, 50.0) else 0.25
+            assert got == pytest.approx(test, rel=tol), (m, U)
+            if U in (30.0, 40.0):
+                assert got > test and ja > test and jfs > test, (m, U)
+
+
+@pytest.mark.xfail(strict=True, reason="the 10 % of the issue over all of 20-50 m/s: at 30-45 m/s the test lies "
+                   "12-20 % below the lifting line (and 9-16 % below UM/NAST's models); "
+                   "docs/three-dimensional-aerodynamics.md")
+def test_static_tip_displacement_within_10_percent_over_20_to_50(paths):
+    for U, got in zip(SPEEDS, paths["lifting-line"]):
+        assert got == pytest.approx(P.STATIC_5DEG[U][0], rel=0.10), U
+
+
+def test_lifting_line_matches_um_nast_without_weight():
+    """The lifting line on UM/NAST's beam, both without weight, against UM/NAST with its spanwise
+    lift slopes (JFS), which the lifting line reproduces on the rigid wing within 1 % over 77 % of
+    the span (docs/three-dimensional-aerodynamics.md): within 6 % at 20-50 m/s (measured +3 to
+    +6 % on 15 strips; 30 strips are 1-2 % lower, the first-order error of the strips)."""
+    got = P.static_path("lifting-line", SPEEDS, gravity=False)
+    for U, g in zip(SPEEDS, got):
+        assert g == pytest.approx(P.STATIC_5DEG[U][2], rel=0.06), U
+
+
+def test_hump_mode_at_5_deg_with_the_lifting_line():
+    """Onset 42.57 m/s at 29.91 Hz (test, speed raised: 43 m/s, 29.9 Hz; UM/NAST 41.44 m/s,
+    31.10 Hz): within 10 % of the test in speed and frequency (the target), and of UM/NAST; the mode
+    is the first torsion, and it is stable again by 46.6 m/s (test 51 m/s raised, UM/NAST
+    47.2 m/s)."""
+    h = P.hump("lifting-line", np.arange(30.0, 62.6, 2.5))
+    t, n = P.FLUTTER_5DEG_TEST, P.FLUTTER_5DEG_UM_NAST
+    assert h["mode"] == "twist"
+    assert h["onset"] == pytest.approx(t["onset_up"], rel=0.10)
+    assert h["onset_hz"] == pytest.approx(t["onset_up_hz"], rel=0.10)
+    assert h["onset"] == pytest.approx(n["onset"], rel=0.10)
+    assert h["onset_hz"] == pytest.approx(n["onset_hz"], rel=0.10)
+    assert h["onset"] < h["offset"] < t["offset_up"]
+    assert h["offset"] == pytest.approx(n["offset"], rel=0.10)
+
+
+@pytest.mark.slow
+def test_hump_mode_at_5_deg_with_tip_loss_and_strip_theory():
+    """Tip loss (tau of Riso & Cesnik at each boundary's speed): onset 44.08 m/s at 30.34 Hz,
+    offset 49.6 m/s, within 10 % of the test.  Strip theory: no hump; its first crossing is a
+    flap-dominated mode at 74.5 m/s, 10.4 Hz (the issue measured 75 m/s, 10 Hz)."""
+    tl = P.hump("tip-loss", np.arange(30.0, 62.6, 2.5))
+    t = P.FLUTTER_5DEG_TEST
+    assert tl["mode"] == "twist"
+    assert tl["onset"] == pytest.approx(t["onset_up"], rel=0.10)
+    assert tl["onset_hz"] == pytest.approx(t["onset_up_hz"], rel=0.10)
+    assert tl["offset"] == pytest.approx(t["offset_up"], rel=0.10)
+    st = P.hump("strip", np.arange(30.0, 90.1, 3.0))
+    assert st["mode"] == "flap" and st["onset"] == pytest.approx(74.5, abs=1.5)
+    assert st["onset_hz"] == pytest.approx(10.4, abs=0.5)
+
+
+@pytest.mark.slow
+def test_hump_band_shrinks_and_moves_down_with_the_root_angle():
+    """The tests' observation (Drachinsky et al., as summarised with the AePW3 data): the unstable
+    band shrinks and moves to lower speed as the root angle grows.  Lifting line, measured:
+    3 deg 49.2-55.2 m/s, 5 deg 42.6-46.6 m/s, 7 deg 38.4-41.2 m/s."""
+    bands = [P.hump("lifting-line", np.arange(30.0, 62.6, 2.5), r) for r in (3.0, 5.0, 7.0)]
+    on = [b["onset"] for b in bands]
+    width = [b["offset"] - b["onset"] for b in bands]
+    assert on[0] > on[1] > on[2]
+    assert width[0] > width[1] > width[2] > 0
