@@ -449,7 +449,8 @@ def test_check_json(tmp_path, capsys):
     assert summary["stores"][0]["mass"] == 0.5 and summary["loads"][0]["follower"] is True
     assert summary["aero"] == {"airfoil": "naca0012_re5e6", "model": "wagner", "constants": {"A1": 0.165,
                                                                                             "b1": 0.0455},
-                               "apparent_mass": False}
+                               "apparent_mass": False, "induced": "none", "mirror": True, "tip_loss": "none",
+                               "tip_loss_tau": None, "tip_loss_table": []}
     assert summary["warnings"] == []
 
 

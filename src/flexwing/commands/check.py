@@ -97,13 +97,30 @@ def summarise(case) -> dict:
         "flight": asdict(case.flight),
         "damping": asdict(case.damping),
         "aero": {"airfoil": case.aero.airfoil, "model": case.aero.model, "constants": dict(case.aero.constants),
-                 "apparent_mass": case.aero.apparent_mass},
+                 "apparent_mass": case.aero.apparent_mass, "induced": case.aero.induced, "mirror": case.aero.mirror,
+                 "tip_loss": case.aero.tip_loss, "tip_loss_tau": case.aero.tip_loss_tau,
+                 "tip_loss_table": [list(r) for r in case.aero.tip_loss_table]},
         "solver": asdict(case.solver),
     }
 
 
 def _g(x) -> str:
     return f"{x:g}"
+
+
+def _direction(f: dict) -> str:
+    d = list(f.get("gravity_direction", (0.0, 0.0, -1.0)))
+    return "" if d == [0.0, 0.0, -1.0] or not f["gravity"] else " along [" + ", ".join(_g(x) for x in d) + "]"
+
+
+def _three_dimensional(a: dict) -> str:
+    if a.get("induced", "none") != "none":
+        return ", lifting line" + ("" if a.get("mirror", True) else " (no mirror plane)")
+    if a.get("tip_loss", "none") == "exponential":
+        return f", tip loss (exponential, tau {_g(a['tip_loss_tau'])})"
+    if a.get("tip_loss_table"):
+        return f", tip loss (table of {len(a['tip_loss_table'])} rows)"
+    return ""
 
 
 def format_summary(s: dict, name: str, n_warnings: int) -> str:
@@ -144,9 +161,10 @@ def format_summary(s: dict, name: str, n_warnings: int) -> str:
         ("stores", f"{len(s['stores'])}: {stores}" if s["stores"] else stores),
         ("loads", f"{len(s['loads'])}: {loads}" if s["loads"] else loads),
         ("flight", f"speed {_g(f['speed'])} m/s, density {_g(f['density'])} kg/m^3, root AoA "
-                   f"{_g(f['root_aoa_deg'])} deg, gravity {_g(f['gravity']) + ' m/s^2' if f['gravity'] else 'off'}"),
+                   f"{_g(f['root_aoa_deg'])} deg, gravity {_g(f['gravity']) + ' m/s^2' if f['gravity'] else 'off'}"
+                   + _direction(f)),
         ("aero", f"{a['airfoil']}, {a['model']}" + (f" ({constants})" if constants else "")
-         + (", apparent mass" if a.get("apparent_mass") else "")),
+         + (", apparent mass" if a.get("apparent_mass") else "") + _three_dimensional(a)),
         ("damping", "; ".join(damping) or "none"),
     ]
     lines = [s["title"] or "(untitled case)", f"  {'file':<9} {name}"]
