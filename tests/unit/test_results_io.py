@@ -127,6 +127,32 @@ def test_flutter_round_trip(tmp_path, flutter, case):
         np.testing.assert_array_equal(a.eigen.values, b.eigen.values)
         assert a.equilibrium is None and b.equilibrium is None  # the linear approach has none
     assert json.loads(files["json"].read_text())["flutter_speed"] == flutter.flutter_speed
+    assert back.crossings == flutter.crossings and flutter.crossings[0].speed == flutter.flutter_speed
+
+
+def test_flutter_crossings_onset_and_offset(tmp_path):
+    """A hump mode (the Pazy wing with tip loss): its onset and its offset are listed, each with its
+    branch and frequency, the onset first and equal to the flutter speed; they survive the result
+    file and appear in the flutter command's JSON."""
+    from flexwing.commands.aeroelastic import flutter_document
+    from flexwing.io.case_file import set_case_values
+
+    case = set_case_values(load_case("pazy"), [("aero.induced", "none"), ("aero.tip_loss", "exponential"),
+                                               ("aero.tip_loss_tau", 6.28)])
+    res = flutter_sweep(case, np.arange(38.0, 54.1, 4.0), n_modes=5, tolerance=0.05)
+    kinds = [c.kind for c in res.crossings]
+    assert kinds == ["onset", "offset"]
+    on, off = res.crossings
+    assert on.speed == res.flutter_speed and on.frequency_hz == res.flutter_frequency_hz
+    assert on.branch == off.branch and on.mode == off.mode == res.flutter_mode == "twist"
+    assert 40.0 < on.speed < off.speed < 54.0 and off.frequency_hz < on.frequency_hz
+    doc = flutter_document(res)
+    assert [c["kind"] for c in doc["crossings"]] == kinds and doc["crossings"][1]["speed"] == off.speed
+    back = read_result(write_result(tmp_path, "f", doc, result=res, case=case)["netcdf"])
+    assert back.crossings == res.crossings
+    unrefined = flutter_sweep(case, np.arange(38.0, 54.1, 4.0), n_modes=5, refine=False)
+    assert [c.kind for c in unrefined.crossings] == kinds and not unrefined.crossings[0].refined
+    assert unrefined.crossings[0].speed == pytest.approx(on.speed, abs=1.0)
 
 
 def test_nonlinear_flutter_keeps_the_equilibria(tmp_path, case):
