@@ -22,6 +22,15 @@ The loads act at the aerodynamic centre, ``q c (CL l + CD d)`` per unit span and
 the element's two nodes.  Everything is complex-safe, so the load tangent is
 exact (complex step).  With ``aero.apparent_mass`` the flat plate's added mass
 (:meth:`StripTheory.apparent_mass_blocks`) joins the inertia of the dynamic analyses.
+
+Three-dimensional corrections (docs/three-dimensional-aerodynamics.md):
+
+- ``aero.induced = "lifting-line"``: each strip's model takes ``alpha_34 + alpha_i``, the induced
+  angles of the lifting line on the current shape (:mod:`flexwing.aero.induced`, eliminated here,
+  so every strip's loads depend on every strip); ``theta_geo`` stays the geometric angle, so the
+  lag models' drag tilt carries the induced drag, which the steady model gets as ``-alpha_i CL``;
+- ``aero.tip_loss``: the circulatory lift (CL less the pitch-rate term ``pi T_u theta_dot``) is
+  multiplied by F(eta) of the strip's midpoint (:mod:`flexwing.aero.tip_loss`).
 """
 
 from __future__ import annotations

@@ -174,7 +174,7 @@ def piece(ctx) -> None:
     free, tunnel = frequencies(False), frequencies(True)
     for label, kind, order, gvt, nast in FREQUENCIES:
         f0, f1 = free[(kind, order)], tunnel[(kind, order)]
-        rows.append({"mode": f"{label} ({kind} {order})", "gvt_hz": gvt, "um_nast_hz": nast, "flexwing_hz": f0,
+        rows.append({"mode": f"{label} ({kind} {order})", "gvt_hz": gvt, "um_nast_hz": nast, "flexwing_no_weight_hz": f0,
                      "flexwing_in_the_tunnel_hz": f1, "diff_um_nast_pct": pct(f0, nast), "diff_gvt_pct": pct(f1, gvt)})
     ctx.table("pazy_frequencies", rows,
               "Pazy wing, skin on, undeformed: ground vibration test (Avin et al. 2022) and UM/NAST's beam model "

@@ -110,6 +110,27 @@ COLUMNS = {
     "tip_twist_per_tip_uz_phase_deg": ("phase of tip twist against tip u_z (deg)", "f1"),
     "flexwing_difference_pct": ("flexwing: (linear − nonlinear)/nonlinear (%)", "+f1"),
     "paper_difference_pct": ("paper (%)", "g3"),
+    # the Pazy wing (flexwing.studies.reproduce.pazy)
+    "gvt_hz": ("test, GVT (Hz)", "f2"),
+    "um_nast_hz": ("UM/NAST (Hz)", "f4"),
+    "flexwing_no_weight_hz": ("flexwing, no weight (Hz)", "f4"),
+    "flexwing_in_the_tunnel_hz": ("flexwing, in the tunnel (Hz)", "f4"),
+    "diff_um_nast_pct": ("Δ vs UM/NAST (%)", "+f3"),
+    "diff_gvt_pct": ("Δ vs test (%)", "+f2"),
+    "test_pct": ("test", "f2"),
+    "um_nast_tip_loss_pct": ("UM/NAST, tip loss", "f2"),
+    "um_nast_spanwise_slopes_pct": ("UM/NAST, spanwise slopes", "f2"),
+    "strip_theory_pct": ("strip theory", "f2"),
+    "tip_loss_pct": ("tip loss", "f2"),
+    "lifting_line_pct": ("lifting line", "f2"),
+    "lifting_line_vs_test_pct": ("Δ lifting line vs test (%)", "+f1"),
+    "tip_loss_vs_test_pct": ("Δ tip loss vs test (%)", "+f1"),
+    "root_angle_deg": ("root angle (deg)", "g3"),
+    "test": ("test", "f2"),
+    "um_nast": ("UM/NAST", "f2"),
+    "strip_theory": ("strip theory", "f2"),
+    "tip_loss": ("tip loss", "f2"),
+    "lifting_line": ("lifting line", "f2"),
 }
 
 

@@ -47,9 +47,12 @@ SECTIONS = (
      "Not in the seed paper: the benchmark of the AePW3 large-deflection group (shipped case `pazy`, UM/NAST's "
      "beam model with skin). docs/three-dimensional-aerodynamics.md discusses these three tables."),
     ("pazy_static_5deg", "The Pazy wing: static tip displacement at root angle 5°",
-     "Strip theory, Riso & Cesnik's tip loss and the lifting line on the deformed wing, against the test and "
-     "UM/NAST; % of the semispan."),
-    ("pazy_flutter", "The Pazy wing: the hump mode's onset and offset", ""),
+     "Vertical displacement of the tip's half-chord point, % of the semispan: strip theory, Riso & Cesnik's tip "
+     "loss and the lifting line on the deformed wing (15 strips, the tunnel's weight along the span), against the "
+     "test (Avin et al. 2022) and UM/NAST (no weight)."),
+    ("pazy_flutter", "The Pazy wing: the hump mode's onset and offset",
+     "About the nonlinear equilibria, as the speed rises. Test at 5°: Drachinsky et al. 2022, speed raised; UM/NAST: "
+     "tip loss. Strip theory has no hump: its entries are its first crossing, a flap-dominated mode."),
 )
 MARK = "<!-- flexwing-validation"
 BEGIN_DATA = "## Data"
