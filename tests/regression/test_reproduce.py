@@ -23,11 +23,12 @@ from flexwing.studies.reproduce.tables import fmt, read_csv
 FIGURES = ("fig03_static_polar", "fig04_pitch_loops", "fig05_mexican_hat", "fig06_paths_naca0012",
            "fig07ab_paths_naca6315", "fig07c_frequencies_vs_speed", "fig07d_frequencies_vs_store", "fig08_wing3d",
            "flutter_vg", "fig09ab_root_loci", "fig09c_growth_vs_speed", "fig09d_flutter_vs_u0", "fig10_flutter_mode",
-           "lco_bifurcation")
+           "lco_bifurcation", "pazy_comparison")
 TABLES = ("table1_frequencies", "fig03_polar_quantities", "fig04_loops", "fig05_mexican_hat", "fig06_paths_naca0012",
           "fig07ab_paths_naca6315", "fig07ab_hardening", "fig07c_frequencies_vs_speed", "fig07c_in_vacuo",
           "fig07d_frequencies_vs_store", "fig08_tip_positions", "flutter_speeds", "flutter_ratios",
-          "fig09abc_eigenvalues", "fig09d_flutter_vs_u0", "fig10_flutter_mode", "lco_bifurcation", "paper_vs_flexwing")
+          "fig09abc_eigenvalues", "fig09d_flutter_vs_u0", "fig10_flutter_mode", "lco_bifurcation", "paper_vs_flexwing",
+          "pazy_frequencies", "pazy_static_5deg", "pazy_flutter")
 DOC = Path(__file__).resolve().parents[2] / "docs" / "validation.md"
 
 
@@ -240,3 +241,23 @@ def test_the_main_results_are_result_files_that_plot(run, capsys):
     assert capsys.readouterr().out.strip() == str(out / "static_deformed.png")
     assert (out / "static.vtu").is_file() and (out / "static_path.pvd").is_file()
     assert "flexwing plot static.nc" in _report(out)
+
+
+def test_pazy_tables_are_the_analyses(run):
+    """The Pazy piece: the frequencies are solve_modes of the case without weight, the lifting
+    line's static displacement at 40 m/s is solve_static's, the onset at 5 deg is flutter_sweep's
+    first crossing."""
+    from flexwing.analysis.static import solve_static
+    from flexwing.studies.reproduce import pazy as P
+
+    out, _ = run
+    f = _table(out, "pazy_frequencies")[0]
+    assert f["flexwing_no_weight_hz"] == pytest.approx(P.frequencies(False)[("flap", 1)], rel=1e-9)
+    row = next(r for r in _table(out, "pazy_static_5deg") if r["speed_m_s"] == 40.0)
+    eq = solve_static(P.case_for("lifting-line"), speed=40.0)
+    assert row["lifting_line_pct"] == pytest.approx(P.tip_uz_percent(eq), rel=1e-6)
+    assert row["test_pct"] == P.STATIC_5DEG[40.0][0]
+    onset = next(r for r in _table(out, "pazy_flutter") if r["quantity"] == "flutter onset")
+    assert onset["root_angle_deg"] == 5.0 and onset["test"] == 43.0
+    assert 40.0 < onset["lifting_line"] < 46.0
+

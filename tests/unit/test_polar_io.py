@@ -39,7 +39,7 @@ def write(tmp_path, text, name="polar.csv"):
 
 
 def test_builtin_names_load():
-    assert set(builtin_names()) == {"naca0012", "naca0012_re5e6", "naca6315", "flat_plate"}
+    assert set(builtin_names()) == {"naca0012", "naca0012_re5e6", "naca0018", "naca6315", "flat_plate"}
     for name in builtin_names():
         polar = load_polar(name)
         assert polar.name == name
