@@ -43,7 +43,7 @@ class Dynamics:
         self.X_shape = residual.X_shape
         n_s = self.X_shape[1]
         elements = residual.strips.elements if residual.strips is not None else np.zeros(0, int)
-        self.pattern: ColouredPattern = step_pattern(topo, elements, n_s)
+        self.pattern: ColouredPattern = step_pattern(topo, elements, n_s, coupled=residual.coupled_strips)
         F = topo.n_free_nodes
         w = np.ones((F, 6))
         w[:, :3] = 1.0 / residual.case.length_scale
@@ -205,9 +205,10 @@ class Dynamics:
         self._fused = False
         res, topo = self.residual, self.topology
         strips = res.strips
+        three_d = strips is not None and (strips.lifting_line is not None or strips._factor is not None)
         if (topo.hinges or np.any(self._rooted) or not topo.fixed.size or res.root_pitch is not None or res.linear
                 or res.point_loads or res.dead_load is not None or (strips is not None and strips.apparent_mass)
-                or res.thrust is not None or res.controls is not None or res.steady_motion is not None):
+                or three_d or res.thrust is not None or res.controls is not None or res.steady_motion is not None):
             return None
         from flexwing.aero import kernels as AK
         from flexwing.structure.beam import _inertia_arrays, _kernel_ends

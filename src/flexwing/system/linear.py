@@ -68,7 +68,7 @@ def linearise(residual: Residual, state: BeamState, *, damping: np.ndarray | Non
     nq = residual.n_dof
     strips = residual.strips
     elements = strips.elements if strips is not None else np.zeros(0, int)
-    pattern = stability_pattern(residual.topology, elements, residual.n_states)
+    pattern = stability_pattern(residual.topology, elements, residual.n_states, coupled=residual.coupled_strips)
     J = cs_jacobian(lambda z: linearisation_residual(residual, state, X_eq, z), pattern, batched=True).toarray()
     na = X_eq.size if residual.n_states else 0
     K = J[:nq, :nq]
@@ -153,6 +153,9 @@ def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: 
     from flexwing.solvers.eigen import structural_modes
 
     K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor)
+    # unknowns without mass (nodes whose mass is all elsewhere) have no mode of their own
+    massless = int(np.sum(~np.any(residual.mass_matrix(state) != 0.0, axis=1)))
+    n = min(n, residual.n_dof - massless)
     if _unloaded_free(residual, load_factor):
         w2, V = _free_modes(residual, state, K_y, M_y, n, symmetric)
     else:
