@@ -210,7 +210,13 @@ def test_interrupted_sweep_resumes_without_recomputing_finished_points(tmp_path,
             signal.raise_signal(signal.SIGINT)
 
     monkeypatch.setattr(folder_module._Folder, "save", save_then_interrupt)
-    assert main([*args, "--workers", "2"]) == 130
+    # Python's own Ctrl-C handler, whatever an earlier test or library left installed
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        code = main([*args, "--workers", "2"])
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert code == 130, f"exit {code} after {len(saved)} points saved; SIGINT handler was {previous!r}"
     assert "interrupted; finished results were kept" in capsys.readouterr().err
     assert len(saved) == 3  # nothing was saved after the interrupt
     points = out / "points"
