@@ -20,7 +20,7 @@ import numpy as np
 
 from flexwing.errors import InputError
 from flexwing.numerics import H, cs_jacobian
-from flexwing.structure.beam import BeamState
+from flexwing.structure.beam import BeamState, mass_matrix_blocks
 from flexwing.system.residual import Residual
 from flexwing.system.sparsity import stability_pattern
 
@@ -154,13 +154,22 @@ def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: 
 
     K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor)
     # unknowns without mass (nodes whose mass is all elsewhere) have no mode of their own
-    massless = int(np.sum(~np.any(residual.mass_matrix(state) != 0.0, axis=1)))
-    n = min(n, residual.n_dof - massless)
+    n = min(n, residual.n_dof - _massless_unknowns(residual, state))
     if _unloaded_free(residual, load_factor):
         w2, V = _free_modes(residual, state, K_y, M_y, n, symmetric)
     else:
         w2, V = structural_modes(K_y, M_y, n, symmetric=symmetric)
     return w2, T @ V
+
+
+def _massless_unknowns(residual: Residual, state: BeamState) -> int:
+    """How many unknowns carry no mass: the zero rows of the mass matrix on the unknowns (without
+    hinges those of the free nodes' 6 x 6 blocks, without assembling the matrix)."""
+    topo = residual.topology
+    if topo.hinges:
+        return int(np.sum(~np.any(residual.mass_matrix(state) != 0.0, axis=1)))
+    blocks = mass_matrix_blocks(residual.beam, state)[topo.free]
+    return int(np.sum(~np.any(blocks != 0.0, axis=-1)))
 
 
 def _unloaded_free(residual: Residual, load_factor: float) -> bool:

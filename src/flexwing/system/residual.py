@@ -31,7 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from flexwing import compiled
 from flexwing.model import Case
@@ -431,15 +430,22 @@ class Residual:
         """T^T blockdiag(blocks) T of nodal 6x6 blocks."""
         topo = self.topology
         if not topo.hinges:
-            return sla.block_diag(*blocks[topo.free]) if topo.free.size else np.zeros((0, 0))
+            return _block_diagonal(blocks[topo.free])
         T = self.transformation(state)
-        Mn = sla.block_diag(*blocks)
-        return T.T @ Mn @ T
+        return T.T @ _block_diagonal(blocks) @ T
 
     def transformation(self, state: BeamState) -> np.ndarray:
         """T (6 n_node, n_dof): nodal increments of unit increments of the unknowns."""
         eye = np.eye(self.n_dof)
         return self.topology.expand(eye, state.p).reshape(self.n_dof, -1).T
+
+
+def _block_diagonal(blocks: np.ndarray) -> np.ndarray:
+    """The dense block-diagonal matrix (6 n, 6 n) of n nodal 6 x 6 blocks."""
+    n = blocks.shape[0]
+    out = np.zeros((n, 6, n, 6), dtype=blocks.dtype)
+    out[np.arange(n), :, np.arange(n), :] = blocks
+    return out.reshape(6 * n, 6 * n)
 
 
 def _nodal_jacobian(beam: BeamModel, forces, state: BeamState) -> np.ndarray:
