@@ -53,6 +53,42 @@ def _atan2_cs(y, x):
 
 # ---- strip kinematics and loads -------------------------------------------------------------------
 @jit
+def strip_one(L, sg, a34, a_ac, speed, rho, G0, G1, G2, has_gust, moving, vm0, vm1, vm2, wm0, wm1, wm2,
+              d, l, RA, E2):
+    """One strip in its element's midpoint frame ``L``: fills d, l, r_ac, e2 (3,) and returns
+    (U_r, alpha_34, theta_dot, q); (vm, wm) the midpoint's velocity and angular velocity."""
+    e10, e11, e12 = sg * L[0, 0], sg * L[1, 0], sg * L[2, 0]
+    e20, e21, e22 = sg * L[0, 1], sg * L[1, 1], sg * L[2, 1]
+    e30, e31, e32 = L[0, 2], L[1, 2], L[2, 2]
+    V0, V1, V2 = speed + 0.0 * e10, 0.0 * e10, 0.0 * e10
+    if has_gust:
+        V0 = V0 + G0
+        V1 = V1 + G1
+        V2 = V2 + G2
+    td = 0.0 * e10
+    if moving:
+        r0, r1, r2 = a34 * e10, a34 * e11, a34 * e12
+        V0 = V0 - (vm0 + (wm1 * r2 - wm2 * r1))
+        V1 = V1 - (vm1 + (wm2 * r0 - wm0 * r2))
+        V2 = V2 - (vm2 + (wm0 * r1 - wm1 * r0))
+        td = wm0 * e20 + wm1 * e21 + wm2 * e22
+    uc = V0 * e10 + V1 * e11 + V2 * e12
+    un = V0 * e30 + V1 * e31 + V2 * e32
+    Ur = np.sqrt(uc * uc + un * un)
+    al = atan2_cs(un, uc)
+    d0 = (uc * e10 + un * e30) / Ur
+    d1 = (uc * e11 + un * e31) / Ur
+    d2 = (uc * e12 + un * e32) / Ur
+    d[0], d[1], d[2] = d0, d1, d2
+    l[0] = d1 * e22 - d2 * e21
+    l[1] = d2 * e20 - d0 * e22
+    l[2] = d0 * e21 - d1 * e20
+    RA[0], RA[1], RA[2] = a_ac * e10, a_ac * e11, a_ac * e12
+    E2[0], E2[1], E2[2] = e20, e21, e22
+    return Ur, al, td, 0.5 * rho * Ur * Ur
+
+
+@jit
 def strip_kinematics(Lm, x, v, w, moving, elem, n1, n2, sign, a34, a_ac, speed, rho, gust, has_gust):
     """(U_r, alpha_34, theta_dot, q (B, S); d, l, r_ac = a_ac e1, e2 (B, S, 3)) of every strip."""
     B = x.shape[0]
@@ -66,21 +102,14 @@ def strip_kinematics(Lm, x, v, w, moving, elem, n1, n2, sign, a34, a_ac, speed, 
     l = np.empty((B, S, 3), dt)
     RA = np.empty((B, S, 3), dt)
     E2 = np.empty((B, S, 3), dt)
+    z = 0.0 * x[0, 0, 0]
     for k in range(B):
         for s in range(S):
-            e = elem[s]
             i, j = n1[s], n2[s]
-            L = Lm[k, e]
-            sg = sign[s]
-            e10, e11, e12 = sg * L[0, 0], sg * L[1, 0], sg * L[2, 0]
-            e20, e21, e22 = sg * L[0, 1], sg * L[1, 1], sg * L[2, 1]
-            e30, e31, e32 = L[0, 2], L[1, 2], L[2, 2]
-            V0, V1, V2 = speed + 0.0 * e10, 0.0 * e10, 0.0 * e10
+            G0, G1, G2 = z, z, z
             if has_gust:
-                V0 = V0 + gust[k, s, 0]
-                V1 = V1 + gust[k, s, 1]
-                V2 = V2 + gust[k, s, 2]
-            td = 0.0 * e10
+                G0, G1, G2 = gust[k, s, 0], gust[k, s, 1], gust[k, s, 2]
+            vm0, vm1, vm2, wm0, wm1, wm2 = z, z, z, z, z, z
             if moving:
                 vm0 = 0.5 * (v[k, i, 0] + v[k, j, 0])
                 vm1 = 0.5 * (v[k, i, 1] + v[k, j, 1])
@@ -88,28 +117,27 @@ def strip_kinematics(Lm, x, v, w, moving, elem, n1, n2, sign, a34, a_ac, speed, 
                 wm0 = 0.5 * (w[k, i, 0] + w[k, j, 0])
                 wm1 = 0.5 * (w[k, i, 1] + w[k, j, 1])
                 wm2 = 0.5 * (w[k, i, 2] + w[k, j, 2])
-                r0, r1, r2 = a34[s] * e10, a34[s] * e11, a34[s] * e12
-                V0 = V0 - (vm0 + (wm1 * r2 - wm2 * r1))
-                V1 = V1 - (vm1 + (wm2 * r0 - wm0 * r2))
-                V2 = V2 - (vm2 + (wm0 * r1 - wm1 * r0))
-                td = wm0 * e20 + wm1 * e21 + wm2 * e22
-            uc = V0 * e10 + V1 * e11 + V2 * e12
-            un = V0 * e30 + V1 * e31 + V2 * e32
-            Ur = np.sqrt(uc * uc + un * un)
-            U[k, s] = Ur
-            al[k, s] = atan2_cs(un, uc)
-            th[k, s] = td
-            d0 = (uc * e10 + un * e30) / Ur
-            d1 = (uc * e11 + un * e31) / Ur
-            d2 = (uc * e12 + un * e32) / Ur
-            d[k, s, 0], d[k, s, 1], d[k, s, 2] = d0, d1, d2
-            l[k, s, 0] = d1 * e22 - d2 * e21
-            l[k, s, 1] = d2 * e20 - d0 * e22
-            l[k, s, 2] = d0 * e21 - d1 * e20
-            RA[k, s, 0], RA[k, s, 1], RA[k, s, 2] = a_ac[s] * e10, a_ac[s] * e11, a_ac[s] * e12
-            E2[k, s, 0], E2[k, s, 1], E2[k, s, 2] = e20, e21, e22
-            q[k, s] = 0.5 * rho * Ur * Ur
+            Ur, a, td, qs = strip_one(Lm[k, elem[s]], sign[s], a34[s], a_ac[s], speed, rho, G0, G1, G2, has_gust,
+                                      moving, vm0, vm1, vm2, wm0, wm1, wm2, d[k, s], l[k, s], RA[k, s], E2[k, s])
+            U[k, s], al[k, s], th[k, s], q[k, s] = Ur, a, td, qs
     return U, al, th, q, d, l, RA, E2
+
+
+@jit
+def strip_load_one(q, l, d, r_ac, e2, cl, cd, cm, c, L0s, h):
+    """The load of one strip at each node of its element, h (6,) = half of [F, M] L0."""
+    qc = q * c
+    F0 = qc * (cl * l[0] + cd * d[0])
+    F1 = qc * (cl * l[1] + cd * d[1])
+    F2 = qc * (cl * l[2] + cd * d[2])
+    mq = q * c * c * cm
+    r0, r1, r2 = r_ac[0], r_ac[1], r_ac[2]
+    h[0], h[1], h[2] = F0, F1, F2
+    h[3] = mq * e2[0] + (r1 * F2 - r2 * F1)
+    h[4] = mq * e2[1] + (r2 * F0 - r0 * F2)
+    h[5] = mq * e2[2] + (r0 * F1 - r1 * F0)
+    for a in range(6):
+        h[a] = 0.5 * h[a] * L0s
 
 
 @jit
@@ -120,23 +148,12 @@ def strip_loads(q, l, d, r_ac, e2, CL, CD, CM, chord, L0, n1, n2, n_node):
     h = np.empty(6, q.dtype)
     for k in range(B):
         for s in range(S):
-            c = chord[s]
-            qc = q[k, s] * c
-            cl, cd = CL[k, s], CD[k, s]
-            F0 = qc * (cl * l[k, s, 0] + cd * d[k, s, 0])
-            F1 = qc * (cl * l[k, s, 1] + cd * d[k, s, 1])
-            F2 = qc * (cl * l[k, s, 2] + cd * d[k, s, 2])
-            mq = q[k, s] * c * c * CM[k, s]
-            r0, r1, r2 = r_ac[k, s, 0], r_ac[k, s, 1], r_ac[k, s, 2]
-            h[0], h[1], h[2] = F0, F1, F2
-            h[3] = mq * e2[k, s, 0] + (r1 * F2 - r2 * F1)
-            h[4] = mq * e2[k, s, 1] + (r2 * F0 - r0 * F2)
-            h[5] = mq * e2[k, s, 2] + (r0 * F1 - r1 * F0)
+            strip_load_one(q[k, s], l[k, s], d[k, s], r_ac[k, s], e2[k, s], CL[k, s], CD[k, s], CM[k, s], chord[s],
+                           L0[s], h)
             i, j = n1[s], n2[s]
             for a in range(6):
-                x = 0.5 * h[a] * L0[s]
-                f[k, i, a] += x
-                f[k, j, a] += x
+                f[k, i, a] += h[a]
+                f[k, j, a] += h[a]
     return f
 
 
@@ -200,55 +217,97 @@ def sqrt_reg(x, eps):
 # polar constants: pc = (alpha0, CLa, CD0, flat plate (1) or tabulated (0))
 # model constants: mc = (A1, A2, b1, b2, tau_p, tau_f, pitch_rate_moment, sqrt_eps)
 @jit
+def riso_one(x0, x1, x2, x4, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp,
+             Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc, Xo, dX):
+    """The Risø model of one strip: its states (the steady ones with ``steady``, else x) into ``Xo``,
+    their derivative into ``dX`` (4,) if asked, and (CL, CD, CM) (zeros if not asked)."""
+    a0, CLa, CD0 = pc[0], pc[1], pc[2]
+    A1, A2, b1, b2, tau_p, tau_f, kap, eps = mc[0], mc[1], mc[2], mc[3], mc[4], mc[5], mc[6], mc[7]
+    if steady:
+        T_u = b / U
+        x3 = CLa * (a - a0) + math.pi * T_u * td
+        r = curve(x3 / CLa + a0, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp) / CLa
+        x4 = separation(r)[0]
+        x0, x1, x2 = A1 * a, A2 * a, x3
+    Xo[0], Xo[1], Xo[2], Xo[3] = x0, x1, x2, x4
+    aE = a * (1.0 - A1 - A2) + x0 + x1
+    if want_dX:
+        rate = U / b
+        dX[0] = b1 * rate * (A1 * a - x0)
+        dX[1] = b2 * rate * (A2 * a - x1)
+        CL_p = CLa * (aE - a0) + math.pi * td / rate
+        dX[2] = (CL_p - x2) * (rate / tau_p)
+        r = curve(x2 / CLa + a0, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp) / CLa
+        dX[3] = (separation(r)[0] - x4) * (rate / tau_f)
+    cl, cd, cm = 0.0 * aE, 0.0 * aE, 0.0 * aE
+    if want_C:
+        rt = curve(aE, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+        CD_st = curve(aE, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+        CM_st = curve(aE, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+        aw = aE - TWO_PI * math.floor((aE.real - (a0 - math.pi)) / TWO_PI)
+        f_E, g, sE = separation(rt * (1.0 / CLa))
+        CL_fs = CLa * (aw - a0) * g
+        q = b / U * td
+        cl = CLa * (aE - a0) * x4 + CL_fs * (1.0 - x4) + math.pi * q
+        s4 = sqrt_reg(x4, eps)
+        cd = (CD_st + (tg - aE) * cl
+              + (CD_st - CD0) * (0.25 * (1.0 - s4) ** 2 - 0.25 * (1.0 - sE) ** 2))
+        xs4 = curve(x4, 0, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp)
+        xsE = curve(f_E, 0, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp)
+        cm = CM_st + cl * (xs4 - xsE) - kap * q
+    return cl, cd, cm
+
+
+@jit
 def riso(X, U, b, a34, td, tg, want, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc):
     """Risø model on a flat batch of strips: want = (steady states, derivative, coefficients)
     -> (X_steady or X (N, 4), Xdot (N, 4), CL, CD, CM (N,)); X is ignored with ``want[0]``."""
     n = U.shape[0]
     dt = U.dtype
-    a0, CLa, CD0 = pc[0], pc[1], pc[2]
-    A1, A2, b1, b2, tau_p, tau_f, kap, eps = mc[0], mc[1], mc[2], mc[3], mc[4], mc[5], mc[6], mc[7]
     Xo = np.empty((n, 4), dt)
     dX = np.empty((n, 4), dt)
     CL = np.empty(n, dt)
     CD = np.empty(n, dt)
     CM = np.empty(n, dt)
+    z = 0.0 * U[0] if n else 0.0 * U.sum()
     for s in range(n):
-        a = a34[s]
         if want[0]:
-            T_u = b[s] / U[s]
-            x3 = CLa * (a - a0) + math.pi * T_u * td[s]
-            r = curve(x3 / CLa + a0, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp) / CLa
-            x4 = separation(r)[0]
-            x0, x1, x2 = A1 * a, A2 * a, x3
+            x0, x1, x2, x4 = z, z, z, z
         else:
             x0, x1, x2, x4 = X[s, 0], X[s, 1], X[s, 2], X[s, 3]
-        Xo[s, 0], Xo[s, 1], Xo[s, 2], Xo[s, 3] = x0, x1, x2, x4
-        aE = a * (1.0 - A1 - A2) + x0 + x1
-        if want[1]:
-            rate = U[s] / b[s]
-            dX[s, 0] = b1 * rate * (A1 * a - x0)
-            dX[s, 1] = b2 * rate * (A2 * a - x1)
-            CL_p = CLa * (aE - a0) + math.pi * td[s] / rate
-            dX[s, 2] = (CL_p - x2) * (rate / tau_p)
-            r = curve(x2 / CLa + a0, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp) / CLa
-            dX[s, 3] = (separation(r)[0] - x4) * (rate / tau_f)
+        cl, cd, cm = riso_one(x0, x1, x2, x4, U[s], b[s], a34[s], td[s], tg[s], want[0], want[1], want[2],
+                              Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc, Xo[s], dX[s])
         if want[2]:
-            rt = curve(aE, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-            CD_st = curve(aE, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-            CM_st = curve(aE, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-            aw = aE - TWO_PI * math.floor((aE.real - (a0 - math.pi)) / TWO_PI)
-            f_E, g, sE = separation(rt * (1.0 / CLa))
-            CL_fs = CLa * (aw - a0) * g
-            q = b[s] / U[s] * td[s]
-            cl = CLa * (aE - a0) * x4 + CL_fs * (1.0 - x4) + math.pi * q
-            s4 = sqrt_reg(x4, eps)
-            CL[s] = cl
-            CD[s] = (CD_st + (tg[s] - aE) * cl
-                     + (CD_st - CD0) * (0.25 * (1.0 - s4) ** 2 - 0.25 * (1.0 - sE) ** 2))
-            xs4 = curve(x4, 0, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp)
-            xsE = curve(f_E, 0, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp)
-            CM[s] = CM_st + cl * (xs4 - xsE) - kap * q
+            CL[s], CD[s], CM[s] = cl, cd, cm
     return Xo, dX, CL, CD, CM
+
+
+@jit
+def wagner_one(x0, x1, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc, Xo, dX):
+    """The Wagner model of one strip (see :func:`riso_one`), two states."""
+    a0, CLa, flat = pc[0], pc[1], pc[3]
+    A1, A2, b1, b2, kap = mc[0], mc[1], mc[2], mc[3], mc[6]
+    if steady:
+        x0, x1 = A1 * a, A2 * a
+    Xo[0], Xo[1] = x0, x1
+    if want_dX:
+        rate = U / b
+        dX[0] = b1 * rate * (A1 * a - x0)
+        dX[1] = b2 * rate * (A2 * a - x1)
+    cl, cd, cm = 0.0 * a, 0.0 * a, 0.0 * a
+    if want_C:
+        aE = a * (1.0 - A1 - A2) + x0 + x1
+        q = b / U * td
+        cl = CLa * (aE - a0) + math.pi * q
+        if flat == 1.0:
+            cd_st = 0.0 * aE
+            cm_st = 0.0 * aE
+        else:
+            cd_st = curve(aE, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+            cm_st = curve(aE, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+        cd = cd_st + (tg - aE) * cl
+        cm = cm_st - kap * q
+    return cl, cd, cm
 
 
 @jit
@@ -256,38 +315,36 @@ def wagner(X, U, b, a34, td, tg, want, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc):
     """Wagner model on a flat batch of strips (see :func:`riso`), two states."""
     n = U.shape[0]
     dt = U.dtype
-    a0, CLa, flat = pc[0], pc[1], pc[3]
-    A1, A2, b1, b2, kap = mc[0], mc[1], mc[2], mc[3], mc[6]
     Xo = np.empty((n, 2), dt)
     dX = np.empty((n, 2), dt)
     CL = np.empty(n, dt)
     CD = np.empty(n, dt)
     CM = np.empty(n, dt)
+    z = 0.0 * U[0] if n else 0.0 * U.sum()
     for s in range(n):
-        a = a34[s]
         if want[0]:
-            x0, x1 = A1 * a, A2 * a
+            x0, x1 = z, z
         else:
             x0, x1 = X[s, 0], X[s, 1]
-        Xo[s, 0], Xo[s, 1] = x0, x1
-        if want[1]:
-            rate = U[s] / b[s]
-            dX[s, 0] = b1 * rate * (A1 * a - x0)
-            dX[s, 1] = b2 * rate * (A2 * a - x1)
+        cl, cd, cm = wagner_one(x0, x1, U[s], b[s], a34[s], td[s], tg[s], want[0], want[1], want[2],
+                                Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc, Xo[s], dX[s])
         if want[2]:
-            aE = a * (1.0 - A1 - A2) + x0 + x1
-            q = b[s] / U[s] * td[s]
-            cl = CLa * (aE - a0) + math.pi * q
-            if flat == 1.0:
-                cd_st = 0.0 * aE
-                cm_st = 0.0 * aE
-            else:
-                cd_st = curve(aE, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-                cm_st = curve(aE, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-            CL[s] = cl
-            CD[s] = cd_st + (tg[s] - aE) * cl
-            CM[s] = cm_st - kap * q
+            CL[s], CD[s], CM[s] = cl, cd, cm
     return Xo, dX, CL, CD, CM
+
+
+@jit
+def steady_one(U, b, a, td, tg, quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc):
+    """(CL, CD, CM) of one strip by the steady or, with ``quasi``, the quasi-steady model."""
+    cl = curve(a, 0, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp)
+    cd = curve(a, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+    cm = curve(a, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+    if quasi:
+        q = b / U * td
+        cl = cl + math.pi * q
+        cd = cd + (tg - a) * cl
+        cm = cm - mc[6] * q
+    return cl, cd, cm
 
 
 @jit
@@ -301,16 +358,8 @@ def steady(U, b, a34, td, tg, quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si,
     CD = np.empty(n, dt)
     CM = np.empty(n, dt)
     for s in range(n):
-        a = a34[s]
-        cl = curve(a, 0, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp)
-        cd = curve(a, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-        cm = curve(a, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-        if quasi:
-            q = b[s] / U[s] * td[s]
-            cl = cl + math.pi * q
-            cd = cd + (tg[s] - a) * cl
-            cm = cm - mc[6] * q
-        CL[s], CD[s], CM[s] = cl, cd, cm
+        CL[s], CD[s], CM[s] = steady_one(U[s], b[s], a34[s], td[s], tg[s], quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp,
+                                         Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc)
     return CL, CD, CM
 
 

@@ -98,6 +98,29 @@ def quat_rotvec(r0, r1, r2):
 
 # ---- element frames, strains and internal forces -----------------------------------------------------
 @jit
+def element_frame(a0, a1, a2, a3, b0, b1, b2, b3, Ee, L1, Lm, psi):
+    """One element's frames from its nodes' quaternions (a, b) and its reference frame ``Ee``: fills
+    ``L1``, ``Lm`` (3 x 3) and ``psi`` (3,), returns q_m."""
+    a0, a1, a2, a3 = qmul(a0, a1, a2, a3, Ee[0], Ee[1], Ee[2], Ee[3])
+    b0, b1, b2, b3 = qmul(b0, b1, b2, b3, Ee[0], Ee[1], Ee[2], Ee[3])
+    r0, r1, r2, r3 = qmul(a0, -a1, -a2, -a3, b0, b1, b2, b3)
+    if r0.real < 0:
+        r0, r1, r2, r3 = -r0, -r1, -r2, -r3
+    # psi = (2/w) h(v.v / w^2) v
+    vv = r1 * r1 + r2 * r2 + r3 * r3
+    f = 2.0 * rotvec_h(vv / (r0 * r0)) / r0
+    psi[0] = f * r1
+    psi[1] = f * r2
+    psi[2] = f * r3
+    # half rotation (1 + w, v) / sqrt(2 (1 + w))
+    s = np.sqrt(2.0 * (1.0 + r0))
+    m0, m1, m2, m3 = qmul(a0, a1, a2, a3, (1.0 + r0) / s, r1 / s, r2 / s, r3 / s)
+    qmatrix(a0, a1, a2, a3, L1)
+    qmatrix(m0, m1, m2, m3, Lm)
+    return m0, m1, m2, m3
+
+
+@jit
 def element_frames(p, n1, n2, Eq):
     """(Lambda_1, Lambda_m, psi, q_m) of every element, (B, E, 3, 3), (B, E, 3, 3), (B, E, 3), (B, E, 4)."""
     B = p.shape[0]
@@ -109,23 +132,9 @@ def element_frames(p, n1, n2, Eq):
     for k in range(B):
         for e in range(E):
             i, j = n1[e], n2[e]
-            a0, a1, a2, a3 = qmul(p[k, i, 0], p[k, i, 1], p[k, i, 2], p[k, i, 3], Eq[e, 0], Eq[e, 1], Eq[e, 2], Eq[e, 3])
-            b0, b1, b2, b3 = qmul(p[k, j, 0], p[k, j, 1], p[k, j, 2], p[k, j, 3], Eq[e, 0], Eq[e, 1], Eq[e, 2], Eq[e, 3])
-            r0, r1, r2, r3 = qmul(a0, -a1, -a2, -a3, b0, b1, b2, b3)
-            if r0.real < 0:
-                r0, r1, r2, r3 = -r0, -r1, -r2, -r3
-            # psi = (2/w) h(v.v / w^2) v
-            vv = r1 * r1 + r2 * r2 + r3 * r3
-            f = 2.0 * rotvec_h(vv / (r0 * r0)) / r0
-            psi[k, e, 0] = f * r1
-            psi[k, e, 1] = f * r2
-            psi[k, e, 2] = f * r3
-            # half rotation (1 + w, v) / sqrt(2 (1 + w))
-            s = np.sqrt(2.0 * (1.0 + r0))
-            m0, m1, m2, m3 = qmul(a0, a1, a2, a3, (1.0 + r0) / s, r1 / s, r2 / s, r3 / s)
+            m0, m1, m2, m3 = element_frame(p[k, i, 0], p[k, i, 1], p[k, i, 2], p[k, i, 3], p[k, j, 0], p[k, j, 1],
+                                           p[k, j, 2], p[k, j, 3], Eq[e], L1[k, e], Lm[k, e], psi[k, e])
             qm[k, e, 0], qm[k, e, 1], qm[k, e, 2], qm[k, e, 3] = m0, m1, m2, m3
-            qmatrix(a0, a1, a2, a3, L1[k, e])
-            qmatrix(m0, m1, m2, m3, Lm[k, e])
     return L1, Lm, psi, qm
 
 
@@ -152,6 +161,44 @@ def _Jl_inv_T_apply(p0, p1, p2, y0, y1, y2):
 
 
 @jit
+def element_force(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f):
+    """One element's strains ``eps`` = [Gamma, kappa] (6,) and nodal forces ``f`` (12,) = [node 1
+    force, moment, node 2 force, moment] from dx = (d0, d1, d2) and its frames."""
+    for a in range(3):
+        eps[a] = (Lme[0, a] * d0 + Lme[1, a] * d1 + Lme[2, a] * d2) / L
+        eps[3 + a] = psi_e[a] / L
+    eps[1] -= 1.0
+    s0 = Ce[0, 0] * eps[0] + Ce[0, 1] * eps[1] + Ce[0, 2] * eps[2] + Ce[0, 3] * eps[3] + Ce[0, 4] * eps[4] + Ce[0, 5] * eps[5]
+    s1 = Ce[1, 0] * eps[0] + Ce[1, 1] * eps[1] + Ce[1, 2] * eps[2] + Ce[1, 3] * eps[3] + Ce[1, 4] * eps[4] + Ce[1, 5] * eps[5]
+    s2 = Ce[2, 0] * eps[0] + Ce[2, 1] * eps[1] + Ce[2, 2] * eps[2] + Ce[2, 3] * eps[3] + Ce[2, 4] * eps[4] + Ce[2, 5] * eps[5]
+    m0 = Ce[3, 0] * eps[0] + Ce[3, 1] * eps[1] + Ce[3, 2] * eps[2] + Ce[3, 3] * eps[3] + Ce[3, 4] * eps[4] + Ce[3, 5] * eps[5]
+    m1 = Ce[4, 0] * eps[0] + Ce[4, 1] * eps[1] + Ce[4, 2] * eps[2] + Ce[4, 3] * eps[3] + Ce[4, 4] * eps[4] + Ce[4, 5] * eps[5]
+    m2 = Ce[5, 0] * eps[0] + Ce[5, 1] * eps[1] + Ce[5, 2] * eps[2] + Ce[5, 3] * eps[3] + Ce[5, 4] * eps[4] + Ce[5, 5] * eps[5]
+    N0 = Lme[0, 0] * s0 + Lme[0, 1] * s1 + Lme[0, 2] * s2
+    N1 = Lme[1, 0] * s0 + Lme[1, 1] * s1 + Lme[1, 2] * s2
+    N2 = Lme[2, 0] * s0 + Lme[2, 1] * s1 + Lme[2, 2] * s2
+    c0, c1, c2 = N1 * d2 - N2 * d1, N2 * d0 - N0 * d2, N0 * d1 - N1 * d0
+    p0, p1, p2 = psi_e[0], psi_e[1], psi_e[2]
+    # y = J_l(psi)^-T J_l(psi/2)^T Lambda_1^T c
+    u0 = L1e[0, 0] * c0 + L1e[1, 0] * c1 + L1e[2, 0] * c2
+    u1 = L1e[0, 1] * c0 + L1e[1, 1] * c1 + L1e[2, 1] * c2
+    u2 = L1e[0, 2] * c0 + L1e[1, 2] * c1 + L1e[2, 2] * c2
+    u0, u1, u2 = _Jl_T_apply(0.5 * p0, 0.5 * p1, 0.5 * p2, u0, u1, u2)
+    y0, y1, y2 = _Jl_inv_T_apply(p0, p1, p2, u0, u1, u2)
+    w0, w1, w2 = _Jl_inv_T_apply(p0, p1, p2, m0, m1, m2)
+    g0 = 0.5 * (L1e[0, 0] * y0 + L1e[0, 1] * y1 + L1e[0, 2] * y2)
+    g1 = 0.5 * (L1e[1, 0] * y0 + L1e[1, 1] * y1 + L1e[1, 2] * y2)
+    g2 = 0.5 * (L1e[2, 0] * y0 + L1e[2, 1] * y1 + L1e[2, 2] * y2)
+    M0 = L1e[0, 0] * w0 + L1e[0, 1] * w1 + L1e[0, 2] * w2
+    M1 = L1e[1, 0] * w0 + L1e[1, 1] * w1 + L1e[1, 2] * w2
+    M2 = L1e[2, 0] * w0 + L1e[2, 1] * w1 + L1e[2, 2] * w2
+    f[0], f[1], f[2] = -N0, -N1, -N2
+    f[3], f[4], f[5] = c0 - g0 - M0, c1 - g1 - M1, c2 - g2 - M2
+    f[6], f[7], f[8] = N0, N1, N2
+    f[9], f[10], f[11] = g0 + M0, g1 + M1, g2 + M2
+
+
+@jit
 def element_forces(x, L1, Lm, psi, n1, n2, L0, C, n_node):
     """(dx, Gamma, kappa, nodal internal forces (B, n_node, 6))."""
     B = x.shape[0]
@@ -161,6 +208,7 @@ def element_forces(x, L1, Lm, psi, n1, n2, L0, C, n_node):
     kap = np.empty((B, E, 3), x.dtype)
     f = np.zeros((B, n_node, 6), x.dtype)
     eps = np.empty(6, x.dtype)
+    fe = np.empty(12, x.dtype)
     for k in range(B):
         for e in range(E):
             i, j = n1[e], n2[e]
@@ -168,53 +216,22 @@ def element_forces(x, L1, Lm, psi, n1, n2, L0, C, n_node):
             d1 = x[k, j, 1] - x[k, i, 1]
             d2 = x[k, j, 2] - x[k, i, 2]
             dx[k, e, 0], dx[k, e, 1], dx[k, e, 2] = d0, d1, d2
-            Lme = Lm[k, e]
-            L = L0[e]
-            for a in range(3):
-                eps[a] = (Lme[0, a] * d0 + Lme[1, a] * d1 + Lme[2, a] * d2) / L
-                eps[3 + a] = psi[k, e, a] / L
-            eps[1] -= 1.0
+            element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe)
             for a in range(3):
                 Gam[k, e, a] = eps[a]
                 kap[k, e, a] = eps[3 + a]
-            Ce = C[e]
-            s0 = Ce[0, 0] * eps[0] + Ce[0, 1] * eps[1] + Ce[0, 2] * eps[2] + Ce[0, 3] * eps[3] + Ce[0, 4] * eps[4] + Ce[0, 5] * eps[5]
-            s1 = Ce[1, 0] * eps[0] + Ce[1, 1] * eps[1] + Ce[1, 2] * eps[2] + Ce[1, 3] * eps[3] + Ce[1, 4] * eps[4] + Ce[1, 5] * eps[5]
-            s2 = Ce[2, 0] * eps[0] + Ce[2, 1] * eps[1] + Ce[2, 2] * eps[2] + Ce[2, 3] * eps[3] + Ce[2, 4] * eps[4] + Ce[2, 5] * eps[5]
-            m0 = Ce[3, 0] * eps[0] + Ce[3, 1] * eps[1] + Ce[3, 2] * eps[2] + Ce[3, 3] * eps[3] + Ce[3, 4] * eps[4] + Ce[3, 5] * eps[5]
-            m1 = Ce[4, 0] * eps[0] + Ce[4, 1] * eps[1] + Ce[4, 2] * eps[2] + Ce[4, 3] * eps[3] + Ce[4, 4] * eps[4] + Ce[4, 5] * eps[5]
-            m2 = Ce[5, 0] * eps[0] + Ce[5, 1] * eps[1] + Ce[5, 2] * eps[2] + Ce[5, 3] * eps[3] + Ce[5, 4] * eps[4] + Ce[5, 5] * eps[5]
-            N0 = Lme[0, 0] * s0 + Lme[0, 1] * s1 + Lme[0, 2] * s2
-            N1 = Lme[1, 0] * s0 + Lme[1, 1] * s1 + Lme[1, 2] * s2
-            N2 = Lme[2, 0] * s0 + Lme[2, 1] * s1 + Lme[2, 2] * s2
-            c0, c1, c2 = N1 * d2 - N2 * d1, N2 * d0 - N0 * d2, N0 * d1 - N1 * d0
-            L1e = L1[k, e]
-            p0, p1, p2 = psi[k, e, 0], psi[k, e, 1], psi[k, e, 2]
-            # y = J_l(psi)^-T J_l(psi/2)^T Lambda_1^T c
-            u0 = L1e[0, 0] * c0 + L1e[1, 0] * c1 + L1e[2, 0] * c2
-            u1 = L1e[0, 1] * c0 + L1e[1, 1] * c1 + L1e[2, 1] * c2
-            u2 = L1e[0, 2] * c0 + L1e[1, 2] * c1 + L1e[2, 2] * c2
-            u0, u1, u2 = _Jl_T_apply(0.5 * p0, 0.5 * p1, 0.5 * p2, u0, u1, u2)
-            y0, y1, y2 = _Jl_inv_T_apply(p0, p1, p2, u0, u1, u2)
-            w0, w1, w2 = _Jl_inv_T_apply(p0, p1, p2, m0, m1, m2)
-            g0 = 0.5 * (L1e[0, 0] * y0 + L1e[0, 1] * y1 + L1e[0, 2] * y2)
-            g1 = 0.5 * (L1e[1, 0] * y0 + L1e[1, 1] * y1 + L1e[1, 2] * y2)
-            g2 = 0.5 * (L1e[2, 0] * y0 + L1e[2, 1] * y1 + L1e[2, 2] * y2)
-            M0 = L1e[0, 0] * w0 + L1e[0, 1] * w1 + L1e[0, 2] * w2
-            M1 = L1e[1, 0] * w0 + L1e[1, 1] * w1 + L1e[1, 2] * w2
-            M2 = L1e[2, 0] * w0 + L1e[2, 1] * w1 + L1e[2, 2] * w2
-            f[k, i, 0] -= N0
-            f[k, i, 1] -= N1
-            f[k, i, 2] -= N2
-            f[k, i, 3] += c0 - g0 - M0
-            f[k, i, 4] += c1 - g1 - M1
-            f[k, i, 5] += c2 - g2 - M2
-            f[k, j, 0] += N0
-            f[k, j, 1] += N1
-            f[k, j, 2] += N2
-            f[k, j, 3] += g0 + M0
-            f[k, j, 4] += g1 + M1
-            f[k, j, 5] += g2 + M2
+            f[k, i, 0] += fe[0]
+            f[k, i, 1] += fe[1]
+            f[k, i, 2] += fe[2]
+            f[k, i, 3] += fe[3]
+            f[k, i, 4] += fe[4]
+            f[k, i, 5] += fe[5]
+            f[k, j, 0] += fe[6]
+            f[k, j, 1] += fe[7]
+            f[k, j, 2] += fe[8]
+            f[k, j, 3] += fe[9]
+            f[k, j, 4] += fe[10]
+            f[k, j, 5] += fe[11]
     return dx, Gam, kap, f
 
 
