@@ -6,7 +6,9 @@ numpy code of :mod:`flexwing.structure.beam`, :mod:`flexwing.aero.strips` and
 :mod:`flexwing.aero.models` (the reference implementation, vectorised over elements and strips),
 and as loops over elements and strips compiled by numba (:mod:`flexwing.structure.kernels`,
 :mod:`flexwing.aero.kernels`), which compute the same formulas in the same order for real and
-complex (complex-step) arguments.  The tests run both and compare them to round-off.
+complex (complex-step) arguments.  The tests run both and compare them to round-off.  A result
+file records which computed it (:func:`provenance`, the ``kernels`` attribute); through whole
+analyses the two differ by what a change of the last bit of an input makes (README, Benchmarks).
 
 ``FLEXWING_KERNELS`` chooses: ``numba`` (compiled, compiling on first use if need be), ``numpy``
 (the reference) or ``auto`` (the default): compiled when numba is installed and its compiled code
@@ -26,6 +28,7 @@ import os
 
 _enabled: bool | None = None  # None: not decided yet (read FLEXWING_KERNELS on first use)
 _modules: dict[str, object] = {}
+_used: set[bool] = set()  # the kinds of kernels (True: compiled) this process has computed with
 
 
 DECIDED = "FLEXWING_KERNELS_DECIDED"  # the auto choice of a parent process, inherited by its children
@@ -167,13 +170,33 @@ def use_compiled(flag: bool):
 def kernels(name: str):
     """The kernel module ``flexwing.<name>.kernels`` if the compiled kernels are in use, else None."""
     if not (_enabled if _enabled is not None else enabled()):
+        _used.add(False)
         return None
+    _used.add(True)
     mod = _modules.get(name)
     if mod is None:
         import importlib
 
         mod = _modules[name] = importlib.import_module(f"flexwing.{name}.kernels")
     return mod
+
+
+def provenance() -> str:
+    """Which kernels this process has computed with, for a result file's ``kernels`` attribute:
+    ``numba X.Y.Z`` (compiled), ``numpy`` (the reference) or ``numpy and numba X.Y.Z`` (both, as
+    in a process that switched); before any computation, the kernels it would use."""
+    used = set(_used) or {enabled()}
+    names = []
+    if False in used:
+        names.append("numpy")
+    if True in used:
+        try:
+            from importlib.metadata import version
+
+            names.append(f"numba {version('numba')}")
+        except Exception:  # noqa: BLE001 - metadata missing: the name alone
+            names.append("numba")
+    return " and ".join(names)
 
 
 def flat(a, batch: tuple, tail: tuple, dtype):

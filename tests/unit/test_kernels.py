@@ -132,6 +132,23 @@ def test_switch():
         assert compiled.kernels("aero") is not None
 
 
+def test_result_files_record_the_kernels(tmp_path, monkeypatch):
+    """A result file's ``kernels`` attribute names the code that computed it."""
+    from flexwing.analysis.static import solve_static
+    from flexwing.io.results import result_to_dataset
+
+    case = load_case("tang_dowell_store")
+    for flag, expect in ((False, "numpy"), (True, "numba ")):
+        monkeypatch.setattr(compiled, "_used", set())
+        with compiled.use_compiled(flag):
+            r = solve_static(case, speed=10.0)
+            kinds = result_to_dataset(r, case=case).attrs["kernels"]
+        assert kinds.startswith(expect) and ("and" not in kinds), kinds
+    with compiled.use_compiled(False):
+        solve_static(case, speed=10.0)
+    assert compiled.provenance().startswith("numpy and numba ")
+
+
 @pytest.mark.parametrize("name", ["tang_dowell_store", "goland"])
 def test_fused_step_is_the_step_residual(name):
     """The integrator's residual of a step by the fused kernel against the numpy path."""

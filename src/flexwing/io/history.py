@@ -10,7 +10,8 @@ A run folder holds
                           alpha, root_load, iterations``), each complete on its own;
 - ``checkpoint_NNNNNN.npz`` the integrator's full state after chunk NNNNNN (only the latest is
                           kept): what ``resume`` continues from;
-- ``summary.json``        the summary, once the run has ended (converged or not).
+- ``summary.json``        the summary, once the run has ended (converged or not), and the kernels
+                          that computed it (``kernels``: ``numba X.Y.Z`` or ``numpy``).
 
 Every file is written to a temporary name in the same folder and moved into place with
 ``os.replace``, so a file is either absent or complete, whatever interrupts the run.  The .npz
@@ -173,7 +174,10 @@ class HistoryWriter:
         self.n_chunks = k + 1
 
     def finish(self, summary: dict) -> None:
-        write_json(self.folder / "summary.json", summary)
+        """Write the run's summary, with the kernels that computed it (``kernels``, as in a result file)."""
+        from flexwing.compiled import provenance
+
+        write_json(self.folder / "summary.json", dict(summary, kernels=provenance()))
 
 
 def load_history(folder):

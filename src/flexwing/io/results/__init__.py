@@ -6,9 +6,11 @@ then ``os.replace``):
 - ``NAME.nc``        the result as an xarray Dataset (netCDF 3, written with the ``scipy``
                      engine, so it needs no HDF5 library): every variable has ``units`` and
                      ``long_name`` attributes; the global attributes hold the flexwing version,
-                     the kind of result and the case file's text (``case_toml``, as written by
-                     the user, and ``case_toml_resolved``, every key explicit), so a result can be
-                     re-plotted and traced back.  Open it with ``xarray.open_dataset("NAME.nc")``.
+                     the kind of result, the kernels that computed it (``kernels``: ``numba
+                     X.Y.Z`` for the compiled code, ``numpy`` for the reference, see
+                     :mod:`flexwing.compiled`; the two agree to round-off) and the case file's
+                     text (``case_toml``, as written by the user, and ``case_toml_resolved``,
+                     every key explicit), so a result can be re-plotted and traced back.  Open it with ``xarray.open_dataset("NAME.nc")``.
 - ``NAME.csv``       the result's main table (``pandas.read_csv("NAME.csv")``); a static result
                      with aerodynamic strips also writes ``NAME_strips.csv``; a time history
                      or a section run writes its channels (:mod:`flexwing.io.channels`: the
@@ -16,8 +18,8 @@ then ``os.replace``):
 - ``NAME.json``      the document printed by ``--json``.
 - ``NAME.case.toml`` the case file, ready to run again.
 
-Nothing in the files depends on when or where they were written: two identical runs give
-byte-identical files.  ``read_result(path)`` rebuilds the result object (the same numbers) from
+Nothing in the files depends on when or where they were written: two identical runs (with the
+same kernels) give byte-identical files.  ``read_result(path)`` rebuilds the result object (the same numbers) from
 ``NAME.nc``: :class:`~flexwing.results.StaticResult`, a list of them (a path over speeds),
 :class:`~flexwing.results.ModalResult`, :class:`~flexwing.analysis.flutter.FlutterResult`,
 :class:`~flexwing.results.history.TimeHistory`, :class:`~flexwing.results.limit_cycle.BifurcationResult`,
@@ -172,10 +174,11 @@ def result_to_dataset(result, *, case=None, doc=None, name: str = ""):
         raise InputError("result", f"cannot store a result of type {type(result).__name__}")
     kind, ds = codec.kind, codec.to_dataset(result, case, doc)
     from flexwing import __version__
+    from flexwing.compiled import provenance
 
     attrs = {"title": (getattr(case, "title", "") or name), "result_kind": kind, "result_type": type(result).__name__,
              "name": name, "format_version": FORMAT_VERSION, "flexwing_version": __version__,
-             "source": f"flexwing {__version__}", "frames": _GLOBAL_AXES}
+             "source": f"flexwing {__version__}", "kernels": provenance(), "frames": _GLOBAL_AXES}
     if case is not None:
         text, resolved = _case_text(case)
         attrs["case_toml"] = text
