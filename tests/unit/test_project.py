@@ -25,6 +25,19 @@ def test_import_is_lazy():
     assert out.stdout.split() == ["False", "False"]
 
 
+def test_a_static_command_loads_only_what_it_uses(tmp_path):
+    """``flexwing static`` (a one-shot command, the numpy kernels) loads neither numba, the file
+    and plot libraries nor the time integrator: the whole process stays short."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from flexwing.cli import main; code = main(['static', 'tang_dowell_store']); "
+            "print(*[m in sys.modules for m in ('numba', 'xarray', 'pandas', 'matplotlib', "
+            "'flexwing.solvers.integrator')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path)
+    assert out.stdout.split()[-5:] == ["False"] * 5, out.stdout
+
+
 def test_ci_runs_the_slow_tier_in_a_step_of_its_own():
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert "python -m pytest -q -m slow" in ci

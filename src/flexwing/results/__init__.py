@@ -11,14 +11,27 @@ make them and import nothing above the solvers.
 - :mod:`flexwing.results.sweep` -- parameter sweeps.
 """
 
-from flexwing.results.flutter import FlutterResult, SpeedPoint
-from flexwing.results.gust import DiscreteGust, GustResponse, TunedGust, Turbulence
-from flexwing.results.history import InitialCondition, TimeHistory
-from flexwing.results.limit_cycle import BifurcationPoint, BifurcationResult, LimitCycle
-from flexwing.results.section import SectionResult
-from flexwing.results.static import MemberShape, ModalResult, Mode, StaticResult
-from flexwing.results.sweep import SweepResult
+_WHERE = {"FlutterResult": "flutter", "SpeedPoint": "flutter", "DiscreteGust": "gust", "GustResponse": "gust",
+          "TunedGust": "gust", "Turbulence": "gust", "InitialCondition": "history", "TimeHistory": "history",
+          "BifurcationPoint": "limit_cycle", "BifurcationResult": "limit_cycle", "LimitCycle": "limit_cycle",
+          "SectionResult": "section", "MemberShape": "static", "ModalResult": "static", "Mode": "static",
+          "StaticResult": "static", "SweepResult": "sweep"}
 
-__all__ = ["BifurcationPoint", "BifurcationResult", "DiscreteGust", "FlutterResult", "GustResponse",
-           "InitialCondition", "LimitCycle", "MemberShape", "ModalResult", "Mode", "SectionResult", "SpeedPoint",
-           "StaticResult", "SweepResult", "TimeHistory", "TunedGust", "Turbulence"]
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    """The result types, each imported from its module when first asked for (a static solve
+    does not load the time histories' integrator)."""
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

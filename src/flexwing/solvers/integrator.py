@@ -42,7 +42,6 @@ from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
-import scipy.linalg as sla
 
 from flexwing.numerics import H, ColouredPattern, cs_jacobian
 from flexwing.structure.beam import BeamState
@@ -198,6 +197,8 @@ class _Tangent:
         self.J = J
         self.h = h
         self.T = T
+        import scipy.linalg as sla
+
         self._lu = sla.lu_factor(J, check_finite=False)
         self.solve = lambda r: sla.lu_solve(self._lu, r, check_finite=False)
 
