@@ -115,6 +115,16 @@ def cs_jacobian(fun, pattern: ColouredPattern, *, batched: bool = False) -> sp.c
     return sp.csc_matrix((data, row.astype(np.int32), indptr), shape=pattern.shape)
 
 
+def block_diagonal(blocks: np.ndarray) -> np.ndarray:
+    """The dense block-diagonal matrix of ``blocks`` (k, m, m), as ``scipy.linalg.block_diag``
+    gives it (k m, k m), without a Python loop over the blocks."""
+    k, m = blocks.shape[0], blocks.shape[1] if blocks.ndim == 3 else 0
+    out = np.zeros((k * m, k * m), dtype=blocks.dtype)
+    i = m * np.arange(k)[:, None, None] + np.arange(m)[None, :, None]
+    out[i, i.transpose(0, 2, 1)] = blocks
+    return out
+
+
 def fd_jacobian(fun, n_var: int, step: float = 1e-6) -> np.ndarray:
     """Dense central finite-difference Jacobian at 0 (for verification in tests)."""
     cols = []

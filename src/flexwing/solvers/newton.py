@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
-import scipy.sparse.linalg as spla
 
 from flexwing.model import Solver
 
@@ -44,21 +43,66 @@ INCREMENT_TOL = 1e-8
 
 def sparse_solve(K, b: np.ndarray) -> np.ndarray:
     """K^-1 b for a sparse K: a banded LU (LAPACK gbsv) where the non-zeros lie in a narrow band
-    (a chain of elements in node order: six unknowns a node, neighbours only), else SuperLU."""
+    (a chain of elements in node order: six unknowns a node, neighbours only), else SuperLU.
+
+    The band's layout is computed once per sparsity pattern (the tangents of a Newton iteration,
+    of a path and of a sweep share it) and LAPACK's gbsv is called directly, on the same storage
+    as ``scipy.linalg.solve_banded`` builds (the same solution to the last bit)."""
     K = K.tocsc()
     n = K.shape[0]
     if n and K.nnz:
-        rows = K.indices
-        cols = np.repeat(np.arange(n), np.diff(K.indptr))
-        lower, upper = int(np.max(rows - cols)), int(np.max(cols - rows))
-        lower, upper = max(lower, 0), max(upper, 0)
-        if 4 * (lower + upper + 1) < n:
+        band = _band_layout(K)
+        if band is not None and band[0] == band[1] == 1:  # tridiagonal: scipy's gtsv path
             import scipy.linalg as sla
 
-            ab = np.zeros((lower + upper + 1, n), dtype=K.dtype)
-            ab[upper + rows - cols, cols] = K.data
-            return sla.solve_banded((lower, upper), ab, b, check_finite=False)
+            lower, upper, at = band
+            ab = np.zeros((3, n), dtype=K.dtype)
+            ab.flat[at - n] = K.data
+            return sla.solve_banded((1, 1), ab, b, check_finite=False)
+        if band is not None:
+            lower, upper, at = band
+            gbsv = _gbsv(K.dtype, np.result_type(K.dtype, b.dtype))
+            ab = np.zeros((2 * lower + upper + 1, n), dtype=gbsv.dtype)
+            ab.flat[at] = K.data
+            rhs = np.array(b, dtype=gbsv.dtype, order="F")
+            _, _, x, info = gbsv(lower, upper, ab, rhs, overwrite_ab=True, overwrite_b=True)
+            if info > 0:
+                raise np.linalg.LinAlgError("singular matrix")
+            if info < 0:
+                raise ValueError(f"illegal value in argument {-info} of gbsv")
+            return x
+    import scipy.sparse.linalg as spla
+
     return spla.splu(K).solve(b)
+
+
+_BANDS: dict = {}
+
+
+def _band_layout(K):
+    """(lower, upper, flat index of each stored entry in gbsv's (2 l + u + 1, n) storage) of a CSC
+    matrix whose non-zeros lie in a narrow band, or None; cached per pattern."""
+    key = (K.shape, K.indptr.tobytes(), K.indices.tobytes())
+    if key in _BANDS:
+        return _BANDS[key]
+    n = K.shape[0]
+    rows = K.indices.astype(np.intp)
+    cols = np.repeat(np.arange(n), np.diff(K.indptr))
+    lower, upper = max(int(np.max(rows - cols)), 0), max(int(np.max(cols - rows)), 0)
+    got = None
+    if 4 * (lower + upper + 1) < n:
+        # row u + i - j of the (l + u + 1)-row band storage, below the l rows gbsv keeps for the fill
+        got = (lower, upper, (lower + upper + rows - cols) * n + cols)
+    if len(_BANDS) >= 64:
+        _BANDS.pop(next(iter(_BANDS)))
+    _BANDS[key] = got
+    return got
+
+
+def _gbsv(*dtypes):
+    import scipy.linalg.lapack as lapack
+
+    return lapack.get_lapack_funcs(("gbsv",), tuple(np.empty(0, d) for d in dtypes))[0]
 
 
 def newton_iterations(problem: Problem, state, lam: float, options: Solver):

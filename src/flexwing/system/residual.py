@@ -31,11 +31,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from flexwing import compiled
 from flexwing.model import Case
-from flexwing.numerics import ColouredPattern, cs_jacobian
+from flexwing.numerics import ColouredPattern, block_diagonal, cs_jacobian
 from flexwing.structure.beam import (BeamState, external_forces, inertia_forces, internal_forces, mass_matrix_blocks,
                                     nodal_inertia)
 from flexwing.structure.mesh import BeamModel, build_beam
@@ -424,9 +423,9 @@ class Residual:
         """T^T blockdiag(blocks) T of nodal 6x6 blocks."""
         topo = self.topology
         if not topo.hinges:
-            return sla.block_diag(*blocks[topo.free]) if topo.free.size else np.zeros((0, 0))
+            return block_diagonal(blocks[topo.free])
         T = self.transformation(state)
-        Mn = sla.block_diag(*blocks)
+        Mn = block_diagonal(blocks)
         return T.T @ Mn @ T
 
     def transformation(self, state: BeamState) -> np.ndarray:

@@ -15,10 +15,22 @@ from flexwing.numerics import ColouredPattern
 from flexwing.structure.topology import Topology
 
 
+#: coloured patterns by (the DOF map's connectivity, key): the meshes a path or a sweep builds at
+#: every point are the same, and their patterns with them
+_SHARED: dict = {}
+
+
 def _cached(topology: Topology, key, make):
     store = topology.__dict__.setdefault("_patterns", {})
     if key not in store:
-        store[key] = make()
+        shared = (topology.n_node, topology.conn.tobytes(), topology.free.tobytes(), topology.fixed.tobytes(),
+                  tuple((h.master, h.slave, h.dof) for h in topology.hinges), key)
+        got = _SHARED.get(shared)
+        if got is None:
+            if len(_SHARED) >= 64:
+                _SHARED.pop(next(iter(_SHARED)))
+            got = _SHARED[shared] = make()
+        store[key] = got
     return store[key]
 
 
