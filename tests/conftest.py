@@ -2,14 +2,29 @@
 
 from __future__ import annotations
 
+import os
 import pathlib
 import sys
 
 import pytest
 
+# The suite computes as the command line does, with one BLAS thread (flexwing.numerics.blas_threads),
+# and so do the processes it starts: the analyses factor and solve many small dense matrices, for
+# which extra threads only add synchronisation; on two shared cores a gust response's batch of
+# 140 x 140 complex solves takes ten times longer with two threads (2.6 s against 0.28 s).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", os.environ.get("FLEXWING_BLAS_THREADS", "1"))
+
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
 from factories import tang_dowell  # noqa: E402
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _one_blas_thread():
+    from flexwing.numerics import blas_threads
+
+    with blas_threads(1):
+        yield
 
 
 @pytest.fixture
