@@ -160,9 +160,15 @@ class LinearGustSystem:
 
     def respond(self, omegas, *, chunk: int = 128) -> np.ndarray:
         """Outputs (n_out, n_omega) per 1 m/s of sine gust: a direct solve at each frequency,
-        ``chunk`` frequencies at a time in one batched LAPACK call."""
+        ``chunk`` frequencies at a time in one batched LAPACK call, on one BLAS thread (a batch of
+        small solves runs ten times slower on two threads of a shared two-core machine)."""
+        from flexwing.numerics import blas_threads
+
+        with blas_threads(1):
+            return self._respond(np.asarray(omegas, float), chunk)
+
+    def _respond(self, omegas: np.ndarray, chunk: int) -> np.ndarray:
         lin, nf = self.lin, self.lin.n_free
-        omegas = np.asarray(omegas, float)
         out = np.empty((self.Cout.shape[0], omegas.size), complex)
         for lo in range(0, omegas.size, chunk):
             w = omegas[lo:lo + chunk]
