@@ -7,7 +7,8 @@
 
 With ``--baseline`` every selected module runs in fresh processes, alternately on this tree and
 on the baseline's (the same benchmark file, the baseline's package on the path), ``ROUNDS`` times
-each (the figure is the median over the rounds), and
+each (the figure is the median over the rounds), after the compiled kernels of either tree have
+been put in its cache (a cold cache would make its first round run the numpy code), and
 the table gains the baseline's figure and the ratio (how many times faster this tree is: the
 baseline's time over this one's, or this rate over the baseline's for a unit per second).
 
@@ -103,10 +104,30 @@ def _median_rows(runs, key):
     return out
 
 
+def _warm(src: str) -> None:
+    """Compile the kernels of the source tree ``src`` into its cache first, if it has compiled
+    kernels and they are not there yet: otherwise its first round would run the numpy code (the
+    default choice while the cache is cold) and the comparison would not be of like with like."""
+    import os
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=src + (os.pathsep + os.environ["PYTHONPATH"] if os.environ.get("PYTHONPATH")
+                                             else ""))
+    code = ("import importlib.util, sys\n"
+            "if importlib.util.find_spec('flexwing.compiled') is None or importlib.util.find_spec('numba') is None:\n"
+            "    sys.exit(0)\n"
+            "from flexwing import compiled\n"
+            "if not compiled.warm():\n"
+            "    compiled.warm_up()\n")
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+
+
 def _compare(f, baseline: str) -> None:
     """Module ``f`` on this tree and on ``baseline``, alternately, with the speed-up of each figure."""
     here = str(Path(__file__).resolve().parent.parent / "src")
     key = lambda r: r.get("benchmark", r.get("name"))  # noqa: E731
+    for src in (here, baseline):
+        _warm(src)
     runs_new, runs_old = [], []
     for _ in range(ROUNDS):  # alternately, so that both see the same load on the machine
         runs_new.append(_rows_of(f, here))
