@@ -34,7 +34,7 @@ import numpy as np
 
 from flexwing import compiled
 from flexwing.model import Case
-from flexwing.numerics import ColouredPattern, cs_jacobian
+from flexwing.numerics import ColouredPattern, block_diagonal, cs_jacobian
 from flexwing.structure.beam import (BeamState, external_forces, inertia_forces, internal_forces, mass_matrix_blocks,
                                     nodal_inertia)
 from flexwing.structure.mesh import BeamModel, build_beam
@@ -430,22 +430,15 @@ class Residual:
         """T^T blockdiag(blocks) T of nodal 6x6 blocks."""
         topo = self.topology
         if not topo.hinges:
-            return _block_diagonal(blocks[topo.free])
+            return block_diagonal(blocks[topo.free])
         T = self.transformation(state)
-        return T.T @ _block_diagonal(blocks) @ T
+        Mn = block_diagonal(blocks)
+        return T.T @ Mn @ T
 
     def transformation(self, state: BeamState) -> np.ndarray:
         """T (6 n_node, n_dof): nodal increments of unit increments of the unknowns."""
         eye = np.eye(self.n_dof)
         return self.topology.expand(eye, state.p).reshape(self.n_dof, -1).T
-
-
-def _block_diagonal(blocks: np.ndarray) -> np.ndarray:
-    """The dense block-diagonal matrix (6 n, 6 n) of n nodal 6 x 6 blocks."""
-    n = blocks.shape[0]
-    out = np.zeros((n, 6, n, 6), dtype=blocks.dtype)
-    out[np.arange(n), :, np.arange(n), :] = blocks
-    return out.reshape(6 * n, 6 * n)
 
 
 def _nodal_jacobian(beam: BeamModel, forces, state: BeamState) -> np.ndarray:
