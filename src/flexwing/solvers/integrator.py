@@ -43,7 +43,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flexwing.numerics import H, ColouredPattern, cs_jacobian
+from flexwing.numerics import H, ColouredPattern, block_diagonal, cs_jacobian
 from flexwing.structure.beam import BeamState
 
 #: a correction this many times the tolerance that no longer shrinks is taken as converged
@@ -401,7 +401,7 @@ class GeneralisedAlpha:
             else:
                 vd = -np.linalg.solve(mass, r_s)
         except np.linalg.LinAlgError:  # nodes without mass: their rates are algebraic, start them at rest
-            M = sla.block_diag(*mass) if mass.ndim == 3 else mass
+            M = block_diagonal(mass) if mass.ndim == 3 else mass
             vd = -np.linalg.lstsq(M, r_s, rcond=1e-12)[0]
         Xd = -r_X.reshape(X.shape)
         return StepState(float(t0), x, p, v, vd, vd.copy(), X, Xd, Xd.copy(), None, phi)
