@@ -395,7 +395,8 @@ def _simulate(case, *, t_end, speed, dt, model, perturbation, gusts, root_pitch,
                 raise KeyboardInterrupt
             stop["requested"] = True
 
-        old_handler = signal.signal(signal.SIGINT, on_sigint)
+        # None: a handler installed outside Python; put Python's own back on the way out
+        old_handler = signal.signal(signal.SIGINT, on_sigint) or signal.default_int_handler
 
     def checkpoint(step):
         ck = {"step": np.array(step)}
