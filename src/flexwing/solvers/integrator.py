@@ -37,6 +37,7 @@ fixed grid.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
@@ -293,10 +294,40 @@ class GeneralisedAlpha:
         return float(np.max(np.abs(dz) * self.sys.weights, initial=0.0))
 
     # ---- one step --------------------------------------------------------------------------
+    def unknowns_towards(self, s: StepState, target: StepState) -> np.ndarray:
+        """Newton's unknowns z of the step from ``s`` that reach the configuration and lag states
+        of ``target``: a predictor taken from a neighbouring trajectory (the previous pass over a
+        periodic orbit) instead of the extrapolation of :meth:`predictor`."""
+        from flexwing.structure.rotations import quat_conj, quat_mul, rotvec_from_quat
+
+        free = self.sys.topology.free
+        dq = np.concatenate((target.x[free] - s.x[free],
+                             rotvec_from_quat(quat_mul(target.p[free], quat_conj(s.p[free])))), axis=1).reshape(-1)
+        dq = np.concatenate((dq, np.asarray(target.phi, float) - np.asarray(s.phi, float)))
+        # the chart's coordinates of those increments, with the target's own element strains
+        memory = target.chart
+        if memory is None:
+            memory = self.sys.chart_memory(self.sys.chart_coordinates(target, np.zeros_like(dq)))
+        y = self.sys.chart_coordinates(replace(s, chart=memory), dq)
+        return np.concatenate((y, target.X.reshape(-1)))
+
+    def use_tangent(self, tangent: "_Tangent", h: float) -> None:
+        """Take an iteration matrix that this integrator (or one of the same system at a nearby
+        parameter) computed at another step for the next step of size ``h`` (a pass over a
+        periodic orbit reuses the matrix of the same phase of the previous pass).  It counts as
+        stale: an iteration that stalls refreshes it."""
+        if tangent.h != h:
+            tangent = copy.copy(tangent)
+            tangent.h = h
+        self.tangent, self.stale = tangent, True
+
     def try_step(self, s: StepState, h: float):
         """Newton on one step. Returns (StepState, diagnostics, iterations) or raises StepFailure."""
+        return self.try_step_from(s, h, self.predictor(s, h))
+
+    def try_step_from(self, s: StepState, h: float, z: np.ndarray):
+        """Newton on one step from the unknowns ``z`` (:meth:`predictor` or :meth:`unknowns_towards`)."""
         o = self.opt
-        z = self.predictor(s, h)
         if self.tangent is None or self.tangent.h != h or not o.reuse_tangent:
             self.tangent = self._jacobian(s, z, h)
             self.stale = False
