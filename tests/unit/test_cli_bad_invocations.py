@@ -38,7 +38,7 @@ ANALYSES = [("flexwing.analysis.static", "solve_static"), ("flexwing.analysis.st
             ("flexwing.analysis.gust_response", "tuned_gust"), ("flexwing.analysis.section", "run_section"),
             ("flexwing.studies.sweep", "sweep"), ("flexwing.studies.reproduce", "reproduce"),
             ("flexwing.analysis.trim", "trim"), ("flexwing.analysis.trim", "trim_path"),
-            ("flexwing.analysis.flight", "stability_sweep")]
+            ("flexwing.analysis.flight", "stability_sweep"), ("flexwing.analysis.periodic", "lco_continuation")]
 
 
 def _numeric_arguments():
@@ -82,6 +82,19 @@ WRITTEN = [
     (["simulate", "tang_dowell_naca0012", "--t-end", "0.01", "--pitch", "harmonic", "--pitch-amplitude-deg", "89.5"],
      "--pitch-amplitude-deg"),
     (["lco", "tang_dowell_store", "--speeds", "20", "--perturb-start", "mode=1:9"], "--perturb-start"),
+    (["lco", "tang_dowell_store"], "--speeds"),
+    (["lco", "tang_dowell_store", "--speeds", "20", "--max-orbits", "3"], "--max-orbits"),
+    (["lco", "tang_dowell_store", "--continuation", "--speeds", "20"], "--speeds"),
+    (["lco", "tang_dowell_store", "--continuation", "--speeds", "20,20"], "--speeds"),
+    (["lco", "tang_dowell_store", "--continuation", "--t-end", "1"], "--t-end"),
+    (["lco", "tang_dowell_store", "--continuation", "--perturb", "tip-twist-deg=1"], "--perturb"),
+    (["lco", "tang_dowell_store", "--continuation", "--first-step-deg", "2", "--max-step-deg", "1"], "--max-step-deg"),
+    (["lco", "tang_dowell_store", "--continuation", "--model", "steady"], "--model"),
+    (["lco", "tang_dowell_store", "--continuation", "--marching", "no-such-result.nc"], "--marching"),
+    (["lco", "tang_dowell_store", "--continuation", "--plot", "out.png", "--marching", "no-such-result.nc"],
+     "no-such-result.nc"),
+    (["lco", "tang_dowell_store", "--continuation", "--plot", "out.xyz"], "--plot"),
+    (["lco", "tang_dowell_store", "--continuation", "--out", "{file}/out"], "--out"),
     (["sweep", "tang_dowell_store", "--vary", "flight.speed=5,10", "--analysis", "simulate", "--speed", "10",
       "--t-end", "0.01", "--dt", "0.005", "--perturb", "tip-velocity=inf"], "--perturb"),
     (["section", "naca6315", "--mean-deg", "170", "--amplitude-deg", "20"], "--amplitude-deg"),

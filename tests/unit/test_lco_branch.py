@@ -121,3 +121,36 @@ def test_any_case_key_can_be_the_parameter(coarse):
     assert all(o.speed == 29.7 and o.value > res.hopf.value and o.stable for o in res.orbits)
     doc = branch_document(res)
     assert doc["parameter"] == "flight.root_aoa_deg" and doc["branch"][0]["value"] == res.orbits[0].value
+
+
+def test_the_result_files_give_the_branch_back(branch, tmp_path):
+    pytest.importorskip("xarray")
+    import numpy as np
+
+    from flexwing.io.results import read_result, write_result
+
+    files = write_result(tmp_path, "lco_branch", branch_document(branch), result=branch)
+    back = read_result(files["netcdf"])
+    assert type(back).__name__ == "LimitCycleBranch" and back.end == branch.end and back.message == branch.message
+    assert branch_document(back) == branch_document(branch)  # the same numbers, to the last digit
+    assert back.hopf.flutter_speed == branch.hopf.flutter_speed and back.hopf.curvature == branch.hopf.curvature
+    for a, b in zip(back.orbits, branch.orbits):
+        assert np.array_equal(a.multipliers, b.multipliers) and a.special == b.special
+    rows = files["csv"].read_text().splitlines()
+    assert rows[0].startswith("orbit,speed_m_s,amplitude_flap_m,amplitude_twist_deg,frequency_hz") and len(rows) == 5
+
+
+def test_the_command_line_prints_the_document_and_writes_the_files(tmp_path, capsys):
+    from flexwing.cli import main
+
+    argv = ["lco", "tang_dowell_naca0012", "--continuation", "--set", "wing.elements=6", "--speeds", "20,40",
+            "--max-orbits", "2", "--json", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["end"] == "max-orbits" and len(doc["branch"]) == 2 and doc["hopf"]["kind"] == "supercritical"
+    assert json.loads((tmp_path / "lco_branch.json").read_text()) == doc
+    for name in ("lco_branch.nc", "lco_branch.csv", "lco_branch.case.toml", "branch.json", "continuation.npz"):
+        assert (tmp_path / name).is_file(), name
+    pytest.importorskip("matplotlib")
+    assert main(["plot", str(tmp_path / "lco_branch.nc"), "--out", str(tmp_path / "again.png")]) == 0
+    assert (tmp_path / "again.png").stat().st_size > 1000

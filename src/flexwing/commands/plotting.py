@@ -11,6 +11,7 @@ can be drawn as depend on what it holds; the first listed is the default:
 - flutter versus U0:          flutter-u0
 - time history:               history, animation (--every N keeps one step in N), vtk
 - limit cycles (lco):         bifurcation
+- limit-cycle branch:         branch (lco --continuation)
 - gust frequency response:    bode, psd (with turbulence)
 - tuned gusts:                tuned-gust
 - parameter sweep:            sweep
@@ -38,6 +39,7 @@ KINDS = {
     "flutter_u0": ("flutter-u0",),
     "time_history": ("history", "animation", "vtk"),
     "bifurcation": ("bifurcation",),
+    "lco_branch": ("branch",),
     "gust_response": ("bode", "psd"),
     "tuned_gust": ("tuned-gust",),
     "sweep": ("sweep",),
@@ -49,6 +51,7 @@ ALL_KINDS = tuple(dict.fromkeys(k for ks in KINDS.values() for k in ks))
 KIND_NAMES = {"static": "static equilibrium", "static_path": "equilibrium path", "modes": "modes",
               "flutter": "flutter (or modes versus speed)", "store_sweep": "store sweep",
               "flutter_u0": "flutter versus U0", "time_history": "time history", "bifurcation": "limit cycles",
+              "lco_branch": "limit-cycle branch",
               "gust_response": "gust response", "tuned_gust": "tuned gusts", "sweep": "parameter sweep",
               "section": "section run", "polar": "polar"}
 FIGURES = (".png", ".svg", ".pdf")
@@ -197,6 +200,10 @@ def _draw(kind, rkind, result, out, args, *, case, beam, ds) -> None:
         from flexwing.plot.history import plot_bifurcation
 
         plot_bifurcation(result, file=out, case=case, svg=svg)
+    elif kind == "branch":
+        from flexwing.plot.bifurcation import plot_branch
+
+        plot_branch(result, file=out, svg=svg)
     elif kind in ("bode", "psd", "tuned-gust"):
         from flexwing.plot import gust
 

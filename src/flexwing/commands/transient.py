@@ -1,4 +1,5 @@
-"""``flexwing simulate`` (nonlinear time marching) and ``flexwing lco`` (bifurcation diagram)."""
+"""``flexwing simulate`` (nonlinear time marching) and ``flexwing lco`` (bifurcation diagram by time
+marching, or the branch of limit cycles by continuation with ``--continuation``)."""
 
 from __future__ import annotations
 
@@ -22,6 +23,12 @@ LENGTH = Bounds(0.0, 1e5, low_open=True, unit="m")
 PITCH_DEG = Bounds(-90.0, 90.0, unit="deg")
 #: largest perturbation of each kind: (bound, what it is relative to)
 PERTURBATION_LIMITS = {"tip-velocity": (100.0, "m/s"), "tip-twist-deg": (90.0, "deg")}
+ORBITS = Bounds(1, 1000, integer=True)
+STEPS_PER_PERIOD = Bounds(16, 1024, integer=True)
+ARC_STEP_DEG = Bounds(0.0, 30.0, low_open=True, unit="deg")
+#: options of the time-marching sweep and of the continuation, with their defaults
+MARCHING_OPTIONS = {"t_end": 3.0, "dt": 1e-3, "direction": "up-down", "window": 0.4}
+CONTINUATION_OPTIONS = {"max_orbits": 20, "steps_per_period": 48, "first_step_deg": 0.5, "max_step_deg": 6.0}
 PERTURB_HELP = ("initial perturbation: tip-velocity=M/S (|v| <= 100), tip-displacement=M (|d| <= the span), "
                 "tip-twist-deg=DEG (|angle| <= 90), mode=INDEX:AMPLITUDE_M (amplitude <= the span); repeatable")
 
@@ -66,25 +73,45 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="FILE.png", help="draw the tip motion and root loads versus time (.png, .svg, .pdf)")
     p.set_defaults(func=run_simulate)
 
-    q = sub.add_parser("lco", help="limit-cycle amplitude versus speed, sweeping up and down (bifurcation diagram)")
+    q = sub.add_parser("lco", help="limit-cycle amplitude versus speed, sweeping up and down (bifurcation diagram), "
+                                   "or the branch of limit cycles by continuation (--continuation)")
     add_case_argument(q)
-    add_range(q, "--speeds", bounds=SPEED_POSITIVE, required=True, max_count=200, help="speeds (m/s)")
-    add_number(q, "--t-end", bounds=DURATION, default=3.0, help="simulated time per speed (s), default 3")
-    add_number(q, "--dt", bounds=TIME_STEP, default=1e-3, help="time step (s), default 1e-3, at most --t-end")
+    add_range(q, "--speeds", bounds=SPEED_POSITIVE, max_count=200,
+              help="speeds (m/s) of the runs; with --continuation the range of the Hopf search and of the branch "
+                   "(its least and greatest values, e.g. 28,31; default 5,60)")
+    add_number(q, "--t-end", bounds=DURATION, default=None, help="simulated time per speed (s), default 3")
+    add_number(q, "--dt", bounds=TIME_STEP, default=None, help="time step (s), default 1e-3, at most --t-end")
     q.add_argument("--model", choices=MODELS, help="aerodynamic model; default: the case's")
     q.add_argument("--perturb", action="append", default=[], metavar="KIND=VALUE",
                    help="perturbation added to the start of every run (default tip-twist-deg=1); " + PERTURB_HELP[21:])
     q.add_argument("--perturb-start", action="append", default=[], metavar="KIND=VALUE",
                    help="perturbation instead of --perturb for a run that starts from the static equilibrium "
                         "(the first, or the next after a failed run); default: --perturb")
-    q.add_argument("--direction", choices=("up-down", "up", "down"), default="up-down",
+    q.add_argument("--direction", choices=("up-down", "up", "down"), default=None,
                    help="sweep up then down (default), or one way")
-    add_number(q, "--window", bounds=Bounds(0.0, 1.0, low_open=True), default=0.4,
+    add_number(q, "--window", bounds=Bounds(0.0, 1.0, low_open=True), default=None,
                help="fraction of each run analysed (at its end), default 0.4")
+    c = q.add_argument_group("continuation (with --continuation; docs/limit-cycles.md)")
+    c.add_argument("--continuation", action="store_true",
+                   help="follow the branch of limit cycles from the Hopf point (stable and unstable cycles, folds, "
+                        "Floquet multipliers) by shooting on the time integrator, instead of marching in time")
+    add_number(c, "--max-orbits", bounds=ORBITS, default=None, help="orbits to compute at most, default 20")
+    add_number(c, "--steps-per-period", bounds=STEPS_PER_PERIOD, default=None,
+               help="time steps over a period of the orbit, default 48")
+    add_number(c, "--first-step-deg", bounds=ARC_STEP_DEG, default=None,
+               help="first arclength step, in degrees of tip rotation amplitude, default 0.5")
+    add_number(c, "--max-step-deg", bounds=ARC_STEP_DEG, default=None,
+               help="largest arclength step (deg of tip rotation), default 6, at least --first-step-deg")
+    c.add_argument("--marching", metavar="RESULT.nc",
+                   help="with --plot: the limit cycles of a time-marching run (bifurcation.nc of 'flexwing lco "
+                        "--out') drawn on top of the branch")
     q.add_argument("--json", action="store_true")
     q.add_argument("--plot", metavar="FILE.png", help="draw the bifurcation diagram (.png, .svg, .pdf)")
-    q.add_argument("--out", help="write every run (as it goes) and bifurcation.nc/.csv/.json into this folder")
-    q.add_argument("--resume", action="store_true", help="finish an interrupted sweep in --out, keeping finished runs")
+    q.add_argument("--out", help="write every run (as it goes) and bifurcation.nc/.csv/.json into this folder; with "
+                                 "--continuation the branch as it grows (branch.json, continuation.npz) and "
+                                 "lco_branch.nc/.csv/.json")
+    q.add_argument("--resume", action="store_true", help="finish an interrupted sweep (or branch) in --out, keeping "
+                                                         "finished runs (orbits)")
     q.set_defaults(func=run_lco)
 
 
@@ -273,9 +300,36 @@ def _print_summary(case, args, hist) -> None:
 
 
 # ---- lco ---------------------------------------------------------------------------------------
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _options_of_the_other_mode(args) -> None:
+    """Options of the time-marching sweep refused with --continuation and the other way round
+    (given but not used would be a silent surprise); then the defaults of the mode's options."""
+    if args.continuation:
+        other = dict.fromkeys(MARCHING_OPTIONS) | {"perturb": [], "perturb_start": []}
+        used, mode = CONTINUATION_OPTIONS, "the time-marching sweep (without --continuation)"
+    else:
+        other = dict.fromkeys(CONTINUATION_OPTIONS) | {"marching": None}
+        used, mode = MARCHING_OPTIONS, "--continuation"
+    for key, empty in other.items():
+        if getattr(args, key) != empty:
+            raise InputError(_flag(key), f"is an option of {mode} only", value=getattr(args, key),
+                             hint="leave it out" + ("" if args.continuation else " or add --continuation"))
+    for key, default in used.items():
+        if getattr(args, key) is None:
+            setattr(args, key, default)
+
+
 def run_lco(args) -> int:
     from flexwing.studies.bifurcation import bifurcation_sweep
 
+    _options_of_the_other_mode(args)
+    if args.continuation:
+        return run_lco_continuation(args)
+    if args.speeds is None:
+        raise InputError("--speeds", "the speeds of the runs are needed", hint="e.g. --speeds 28:31:7")
     _check_steps(args)
     if args.resume and not args.out:
         raise InputError("--resume", "needs the folder of the interrupted sweep", hint="add --out DIR")
@@ -335,3 +389,74 @@ def _save_runs(args, case) -> None:
         if nc.exists() and nc.stat().st_mtime_ns >= summary.stat().st_mtime_ns:
             continue  # written after the run finished (a resumed sweep keeps its finished runs as they are)
         save_result(args, "history", None, result=load_history(run), case=case, folder=run)
+
+
+# ---- lco --continuation --------------------------------------------------------------------------
+def _continuation_inputs(args):
+    """The speed range and the time-marching cycles to draw, checked before any work."""
+    speeds = None
+    if args.speeds is not None:
+        lo, hi = float(min(args.speeds)), float(max(args.speeds))
+        if not lo < hi:
+            raise InputError("--speeds", "with --continuation, the range of the branch: two different speeds",
+                             value=list(map(float, args.speeds)), hint="e.g. --speeds 28,31")
+        speeds = (lo, hi)
+    if args.max_step_deg < args.first_step_deg:
+        raise InputError("--max-step-deg", f"is smaller than --first-step-deg {args.first_step_deg:g}",
+                         value=args.max_step_deg)
+    if args.model in ("steady", "quasi-steady"):
+        raise InputError("--model", "limit cycles by continuation need an aerodynamic model with lag states",
+                         value=args.model, hint="wagner or riso")
+    marching = None
+    if args.marching is not None:
+        if not args.plot:
+            raise InputError("--marching", "is drawn on the figure of --plot", hint="add --plot FILE.png")
+        from flexwing.io.results import read_result
+
+        marching = read_result(args.marching)
+        if type(marching).__name__ != "BifurcationResult":
+            raise InputError("--marching", "is not the result of a time-marching sweep (bifurcation.nc of "
+                             "'flexwing lco --out')", value=args.marching)
+    return speeds, marching
+
+
+def run_lco_continuation(args) -> int:
+    """``flexwing lco CASE --continuation``: the branch of limit cycles from the Hopf point."""
+    from flexwing.analysis.periodic import lco_continuation
+    from flexwing.results.limit_cycle_branch import branch_document
+
+    if args.resume and not args.out:
+        raise InputError("--resume", "needs the folder of the interrupted branch", hint="add --out DIR")
+    check_outputs(args)
+    speeds, marching = _continuation_inputs(args)
+    case = load_case_arg(args)
+    progress = command_progress(args, "lco", out=args.out)
+    with progress.stage("limit-cycle branch", args.max_orbits, "orbits") as stage:
+        res = lco_continuation(case, speeds=speeds, model=args.model, steps_per_period=args.steps_per_period,
+                               max_orbits=args.max_orbits, first_step_deg=args.first_step_deg,
+                               max_step_deg=args.max_step_deg, out=args.out, resume=args.resume,
+                               progress=lambda o: stage.advance(
+                                   note=f"{o.speed:.5g} m/s, {o.amplitude_twist_deg:.3g} deg, "
+                                        f"{'stable' if o.stable else 'unstable'}" + (f", {o.special}" if o.special
+                                                                                     else "")))
+    doc = branch_document(res)
+    save_result(args, "lco_branch", doc, result=res, case=case, vtk=False)
+    if args.plot:
+        from flexwing.plot.bifurcation import plot_branch
+
+        plot_branch(res, marching=marching, file=args.plot)
+    if args.json:
+        print_json(doc)
+    else:
+        h = res.hopf
+        flutter = f" (flutter analysis: {h.flutter_speed:.6g} m/s)" if h.flutter_speed is not None else ""
+        print(f"Hopf point: {h.speed:.6g} m/s, {h.frequency_hz:.5g} Hz, {h.kind}{flutter}")
+        rows = [[o.speed, o.amplitude_flap, o.amplitude_twist_deg, o.frequency_hz, o.stable, o.floquet_max,
+                 o.special or ""] for o in res.orbits]
+        print_table(["U (m/s)", "flap amp (m)", "twist amp (deg)", "f (Hz)", "stable", "max |Floquet|", "special"],
+                    rows, title=f"{case_heading(case, args)}: limit cycles by continuation, "
+                                f"{res.steps_per_period} steps per period")
+        print(f"the branch ends: {res.end} ({res.message})")
+    if res.end == "solver-failure" and not res.orbits:
+        raise ConvergenceError(f"no limit cycle computed: {res.message}")
+    return 0

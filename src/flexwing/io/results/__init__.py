@@ -21,13 +21,14 @@ byte-identical files.  ``read_result(path)`` rebuilds the result object (the sam
 ``NAME.nc``: :class:`~flexwing.results.StaticResult`, a list of them (a path over speeds),
 :class:`~flexwing.results.ModalResult`, :class:`~flexwing.analysis.flutter.FlutterResult`,
 :class:`~flexwing.results.history.TimeHistory`, :class:`~flexwing.results.limit_cycle.BifurcationResult`,
+:class:`~flexwing.results.limit_cycle_branch.LimitCycleBranch` (a branch by continuation),
 :class:`~flexwing.analysis.gust_response.GustResponse` and ``TunedGust``,
 :class:`~flexwing.studies.sweep.SweepResult`, :class:`~flexwing.analysis.section.SectionResult`,
 :class:`~flexwing.aero.polar.Polar`, the document of a store sweep or of flutter versus U0, or,
 for any other kind (a dataclass: its arrays and scalars), the Dataset itself.
 
 The package holds one codec per result kind (``trim``, ``static``, ``modes``, ``flutter``,
-``history``, ``gust``, ``sweep``, ``lco``, ``aero``, ``generic``): a module that turns the result into a Dataset, the Dataset back into the
+``history``, ``gust``, ``sweep``, ``lco``, ``lco_branch``, ``aero``, ``generic``): a module that turns the result into a Dataset, the Dataset back into the
 result, and the Dataset into its CSV tables; :data:`CODECS` lists them in the order they are
 tried.
 
@@ -44,7 +45,7 @@ from pathlib import Path
 from typing import Callable, Optional
 
 from flexwing.errors import InputError
-from flexwing.io.results import aero, flutter, generic, gust, history, lco, modes, static, sweep, trim
+from flexwing.io.results import aero, flutter, generic, gust, history, lco, lco_branch, modes, static, sweep, trim
 from flexwing.io.results.common import (
     ENGINE, FORMAT_VERSION, _GLOBAL_AXES, _atomic, _case_from, _case_text, _csv_text, _jsonable, _xr, beam_from_dataset,
 )
@@ -84,6 +85,8 @@ CODECS = (
     Codec("tuned_gust", gust.is_tuned_gust, gust.tuned_dataset, gust.tuned_from, gust.tuned_tables),
     Codec("sweep", sweep.is_sweep, sweep.sweep_dataset, sweep.sweep_from, sweep.sweep_tables),
     Codec("bifurcation", lco.is_bifurcation, lco.bifurcation_dataset, lco.bifurcation_from, lco.bifurcation_tables),
+    Codec("lco_branch", lco_branch.is_lco_branch, lco_branch.lco_branch_dataset, lco_branch.lco_branch_from,
+          lco_branch.lco_branch_tables),
     Codec("section", aero.is_section, aero.section_dataset, aero.section_from, aero.section_tables),
     Codec("polar", aero.is_polar, aero.polar_dataset, aero.polar_from, aero.polar_tables),
     Codec("generic", generic.is_generic, generic.generic_dataset),
@@ -221,6 +224,7 @@ def result_file(path) -> Path:
     if not target.is_file():
         raise InputError(str(path), f"no result file {target}",
                          hint="give the NAME.nc written by --out of any command: a static equilibrium, a path, "
-                              "modes, flutter, a store sweep, flutter versus U0, a time history, limit cycles, a gust "
-                              "response, tuned gusts, a parameter sweep, a section run or a polar")
+                              "modes, flutter, a store sweep, flutter versus U0, a time history, limit cycles (marched "
+                              "or by continuation), a gust response, tuned gusts, a parameter sweep, a section run or "
+                              "a polar")
     return target
