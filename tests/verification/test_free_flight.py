@@ -26,7 +26,8 @@ References and why each tolerance holds:
   angular momentum error 2e-4, 4e-5, 2e-5 at h = 10, 5, 2.5 ms over 1 s), hence 1e-4 and 1e-3.
 - An aircraft clamped at its centre (the HALE case with a clamp instead of [body], no controls,
   no thrust): each half wing is the 16 m cantilever of the ``patil`` case (same sections and
-  elements), so static deflection and frequencies agree to round-off (1e-8).
+  elements), so static deflection agrees to 1e-8 and the frequencies to 1e-7 (the round-off of
+  two eigenproblems of different size, measured 1.3e-8).
 - Roll subsidence of the rigid HALE aircraft (steady strips): s = L_p / I_xx with the strip-theory
   roll damping L_p = -(rho U CL_a / 2) sum c y^2 dy over the lifting surfaces (Etkin & Reid,
   *Dynamics of Flight*, 1996, Sec. 5.3: the one-degree-of-freedom roll approximation); the exact
@@ -248,8 +249,8 @@ def test_the_hale_aircraft_clamped_at_its_centre_is_two_patil_wings():
     fa = sorted(m.frequency_hz for m in solve_modes(clamped, n=12).modes if m.kind in ("flap", "lag", "twist"))
     fb = sorted(m.frequency_hz for m in solve_modes(wing, n=6).modes)
     # each cantilever frequency twice (the two half wings), the stiff tail far above
-    np.testing.assert_allclose(fa[0:6:2], fb[:3], rtol=1e-8)
-    np.testing.assert_allclose(fa[1:6:2], fb[:3], rtol=1e-8)
+    np.testing.assert_allclose(fa[0:6:2], fb[:3], rtol=1e-7)
+    np.testing.assert_allclose(fa[1:6:2], fb[:3], rtol=1e-7)
 
 
 # ---- flight dynamics ------------------------------------------------------------------------------------
@@ -267,3 +268,28 @@ def test_rigid_roll_subsidence_is_the_strip_theory_roll_damping():
     Lp = -0.5 * rho * U * cla * (1.0 * 2 * 16.0**3 / 3 + 0.5 * 2 * 2.5**3 / 3)
     assert abs(roll.imag) < 1e-6 * abs(roll)  # a subsidence
     assert roll.real == pytest.approx(Lp / Ixx, rel=0.05)
+
+
+def test_helios_rigid_trim_balances_the_parasite_drag_by_hand():
+    """The flying wing's five motors carry its parasite drag: cd0 0.01 on the wing (chord
+    2.4384 m), 0.02 on the three 1.8288 m pods of the same chord; the flaps add none, and the lift
+    of every strip is normal to the wind.  Strip theory leaves out the wind's component along a
+    strip's span axis e2 (pitched by alpha with the aircraft): a strip sees q (1 - c^2), c = x . e2,
+    and its drag lies in its section plane, at an angle whose cosine is (1 - c^2)^(1/2) to the
+    wind: its drag along x is q S cd0 (1 - c^2)^(3/2).  c = 0 on the flat inner panels,
+    sin(10 deg) sin(alpha) on the dihedral outer ones, sin(alpha) on the vertical pods.  Each motor
+    pulls along the body axis: 5 T cos(alpha) = the sum.  Exact to the solver."""
+    case = load_case("helios")
+    res = trim(case, speed=12.192, rigid=True)
+    assert res.converged
+    q = 0.5 * case.flight.density * 12.192**2
+    a = math.radians(res.alpha_deg)
+    chord = 2.4384
+    parts = ((2 * 24.384 * chord, 0.01, 0.0), (2 * 12.192 * chord, 0.01, math.sin(math.radians(10)) * math.sin(a)),
+             (3 * 1.8288 * chord, 0.02, math.sin(a)))
+    drag = sum(q * S * cd * (1 - c * c) ** 1.5 for S, cd, c in parts)
+    assert 5 * res.thrust["motors"] * math.cos(a) == pytest.approx(drag, rel=1e-8)
+    flex = trim(case, speed=12.192)
+    assert flex.converged and flex.controls["flap"] != res.controls["flap"]
+    W = flex.beam.mass.sum() * case.flight.gravity
+    assert max(abs(v) for v in flex.imbalance.values()) < 1e-6 * W
