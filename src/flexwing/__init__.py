@@ -3,7 +3,8 @@
 Geometrically exact (special Cosserat) beam, strip-theory unsteady aerodynamics with
 the Risø Beddoes-Leishman dynamic stall model, static aeroelastic equilibrium,
 modes about the deformed state, flutter by the four approaches of Arena,
-Lacarbonara & Marzocca (AIAA 2011-1916), and nonlinear time marching.
+Lacarbonara & Marzocca (AIAA 2011-1916), nonlinear time marching, and branches of
+limit cycles by continuation.
 
 Heavy modules are imported lazily so that ``import flexwing`` stays fast.
 """
@@ -23,6 +24,7 @@ _LAZY = {
     "flutter_sweep": "flexwing.analysis.flutter",
     "modes_sweep": "flexwing.analysis.flutter",
     "simulate": "flexwing.analysis.transient",
+    "lco_continuation": "flexwing.analysis.periodic",
     "gust_response": "flexwing.analysis.gust_response",
     "tuned_gust": "flexwing.analysis.gust_response",
     "load_polar": "flexwing.aero.polar",
