@@ -23,11 +23,12 @@ from flexwing.studies.reproduce.tables import fmt, read_csv
 FIGURES = ("fig03_static_polar", "fig04_pitch_loops", "fig05_mexican_hat", "fig06_paths_naca0012",
            "fig07ab_paths_naca6315", "fig07c_frequencies_vs_speed", "fig07d_frequencies_vs_store", "fig08_wing3d",
            "flutter_vg", "fig09ab_root_loci", "fig09c_growth_vs_speed", "fig09d_flutter_vs_u0", "fig10_flutter_mode",
-           "lco_bifurcation")
+           "lco_bifurcation", "lco_branch")
 TABLES = ("table1_frequencies", "fig03_polar_quantities", "fig04_loops", "fig05_mexican_hat", "fig06_paths_naca0012",
           "fig07ab_paths_naca6315", "fig07ab_hardening", "fig07c_frequencies_vs_speed", "fig07c_in_vacuo",
           "fig07d_frequencies_vs_store", "fig08_tip_positions", "flutter_speeds", "flutter_ratios",
-          "fig09abc_eigenvalues", "fig09d_flutter_vs_u0", "fig10_flutter_mode", "lco_bifurcation", "paper_vs_flexwing")
+          "fig09abc_eigenvalues", "fig09d_flutter_vs_u0", "fig10_flutter_mode", "lco_bifurcation", "lco_branch",
+          "lco_branch_points", "lco_branch_vs_marching", "paper_vs_flexwing")
 DOC = Path(__file__).resolve().parents[2] / "docs" / "validation.md"
 
 
@@ -233,7 +234,7 @@ def test_the_main_results_are_result_files_that_plot(run, capsys):
     from flexwing.io.results import read_result
 
     out, _ = run
-    for name in ("static", "static_path", "modes", "flutter", "bifurcation"):
+    for name in ("static", "static_path", "modes", "flutter", "bifurcation", "lco_branch"):
         assert (out / f"{name}.nc").is_file() and (out / f"{name}.csv").is_file(), name
     assert read_result(out / "flutter.nc").approach == "linear"
     assert main(["plot", str(out / "static.nc")]) == 0

@@ -203,3 +203,39 @@ class Analyses:
         return self.cached("lco", lambda: bifurcation_sweep(
             case, list(s.lco_speeds), t_end=s.lco_t_end, dt=s.lco_dt, perturbation=s.lco_perturbation,
             start_perturbation=s.lco_start_perturbation, directions=s.lco_directions, progress=step))
+
+    # ---- limit cycles by continuation ---------------------------------------------------------
+    def limit_cycle_branch(self):
+        """The branch of limit cycles of the post-flutter wing from its Hopf point (lco_continuation)."""
+        from flexwing.analysis.periodic import lco_continuation
+
+        s = self.settings
+        case = self.case(s.lco_case)
+
+        def step(o):
+            self.say(f"orbit at {o.speed:.4f} m/s, {o.amplitude_twist_deg:.2f} deg ({'stable' if o.stable else 'unstable'})")
+
+        return self.cached("lco-branch", lambda: lco_continuation(case, speeds=s.branch_speeds,
+                                                                   max_orbits=s.branch_orbits, progress=step))
+
+    def orbits_at(self, speeds):
+        """The stable orbit of the branch at each speed (orbit_at from the nearest stable orbit;
+        None where the stable part of the branch does not reach)."""
+        from flexwing.analysis.periodic import orbit_at
+
+        res = self.limit_cycle_branch()
+        stable = [i for i, o in enumerate(res.orbits) if o.stable]
+
+        def compute():
+            out = {}
+            for U in speeds:
+                lo = min((res.orbits[i].speed for i in stable), default=np.inf)
+                hi = max((res.orbits[i].speed for i in stable), default=-np.inf)
+                if not (min(lo, res.hopf.speed) <= U <= hi):
+                    out[float(U)] = None
+                    continue
+                i = min(stable, key=lambda i: abs(res.orbits[i].speed - U))
+                out[float(U)] = orbit_at(res, float(U), index=i)
+            return out
+
+        return self.cached("lco-branch-orbits", compute)

@@ -428,6 +428,67 @@ def lco(ctx):
                                        "growth rate over the last 40 % of the run.")
 
 
+# ---- limit cycles by continuation -------------------------------------------------------------
+def lco_branch(ctx):
+    from flexwing.plot.bifurcation import plot_branch
+
+    A = ctx.analyses
+    s = A.settings
+    role = s.lco_case
+    title = A.case(role).title or role
+    res = A.limit_cycle_branch()
+    bif = A.limit_cycles()  # the time-marching runs of the piece before
+    h, folds = res.hopf, res.folds
+    nl = A.flutter("nonlinear", role=role)
+    ax = plot_branch(res, marching=bif)
+    ctx.figure(ax.figure, "lco_branch",
+               f"The branch of limit cycles of the {title} (the sub-critical behaviour near the flutter boundary "
+               "that the paper announces): periodic orbits of the full nonlinear model (Risø dynamic stall) followed "
+               f"by pseudo-arclength continuation from the Hopf point, {res.steps_per_period} time steps per period, "
+               "each orbit's stability from its Floquet multipliers: stable solid, unstable dashed, the fold "
+               "(cyclic saddle-node) marked; the circles are the time-marching runs of the piece before. Between "
+               "the stable and the unstable cycle a disturbance dies back onto the stable one; beyond the unstable "
+               "one it grows; above the fold there is no cycle near the equilibrium. docs/limit-cycles.md.")
+    rows = [{"quantity": "Hopf point (continuation)", "unit": "m/s", "value": h.speed,
+             "frequency_hz": h.frequency_hz, "amplitude_twist_deg": 0.0, "note": h.kind},
+            {"quantity": "flutter speed, nonlinear approach", "unit": "m/s", "value": _f(nl.flutter_speed),
+             "frequency_hz": _f(nl.flutter_frequency_hz), "amplitude_twist_deg": None,
+             "note": f"flutter_sweep, crossing refined to {s.flutter_tolerance:g} m/s"}]
+    for f in folds:
+        rows.append({"quantity": "fold: the fastest stable cycle", "unit": "m/s", "value": f.speed,
+                     "frequency_hz": f.frequency_hz, "amplitude_twist_deg": f.amplitude_twist_deg,
+                     "note": "stable below, unstable above in amplitude"})
+    if not folds:
+        ctx.note(f"the branch has no fold within {len(res.orbits)} orbits (it ends: {res.end})")
+    ctx.table("lco_branch_points", rows,
+              f"The branch's special points: the Hopf point against the flutter analysis of the same wing "
+              f"(nonlinear approach) and the fold; the branch ends: {res.end} ({res.message}).")
+    ctx.table("lco_branch", [{"speed_m_s": o.speed, "amplitude_flap_m": o.amplitude_flap,
+                              "amplitude_twist_deg": o.amplitude_twist_deg, "frequency_hz": o.frequency_hz,
+                              "stable": o.stable, "floquet_max": o.floquet_max, "special": o.special or "",
+                              "min_separation": _f(o.min_separation)} for o in res.orbits],
+              "Every orbit of the branch in the order followed: amplitudes (max − min)/2 at the tip, frequency 1/T, "
+              "the largest non-trivial Floquet multiplier modulus (stable below 1) and the least Risø separation "
+              "point f'' over the strips and the cycle (1: attached).")
+    on = A.orbits_at(sorted({p.speed for p in bif.points}))
+    cmp = []
+    for p in bif.points:
+        o = on.get(float(p.speed))
+        a, f = p.lco.amplitude_twist_deg, p.lco.frequency_hz
+        cmp.append({"speed_m_s": p.speed, "marching_state": p.lco.state, "marching_amplitude_twist_deg": _f(a),
+                    "continuation_amplitude_twist_deg": None if o is None else o.amplitude_twist_deg,
+                    "diff_amplitude_pct": None if o is None else pct(_f(a), o.amplitude_twist_deg),
+                    "marching_frequency_hz": _f(f), "continuation_frequency_hz": None if o is None else o.frequency_hz,
+                    "diff_frequency_pct": None if o is None else pct(_f(f), o.frequency_hz),
+                    "continuation_floquet_max": None if o is None else o.floquet_max})
+    ctx.table("lco_branch_vs_marching", cmp,
+              f"The stable cycle of the branch at the speeds of the time-marching runs (orbit_at) against the "
+              f"state those runs reached ({s.lco_t_end:g} s each, docs/time-marching.md has 40 s runs); Δ = "
+              "(marching − continuation)/continuation. A run that is still growing or decaying has not reached "
+              "its cycle.")
+    ctx.result("lco_branch", res, A.case(role), "the branch of limit cycles by continuation")
+
+
 # ---- summary ----------------------------------------------------------------------------------
 def summary(ctx):
     rows = []
@@ -480,5 +541,6 @@ PIECES = (
     Piece("fig09d", "Fig. 9d: incremental flutter speed versus U0", fig09d),
     Piece("fig10", "Fig. 10: static shape and flutter mode", fig10),
     Piece("lco", "Post-flutter limit cycles", lco),
+    Piece("lco_branch", "Limit cycles by continuation: stable and unstable branches, the fold", lco_branch),
     Piece("summary", "The paper's numbers beside flexwing's", summary, always=True),
 )

@@ -38,6 +38,8 @@ class Settings:
     lco_dt: float  # s
     lco_perturbation: str  # added to the start of every run (flexwing.analysis.excitation.Perturbation)
     lco_start_perturbation: str  # instead, for a run from the static equilibrium (the first)
+    branch_speeds: tuple[float, float]  # m/s, range of the Hopf search and of the limit-cycle branch
+    branch_orbits: int  # orbits of the branch by continuation, at most
 
     def fingerprint(self, extra: dict | None = None) -> str:
         doc = {"settings": asdict(self), **(extra or {})}
@@ -64,6 +66,8 @@ FULL = Settings(
     lco_dt=1e-3,
     lco_perturbation="tip-twist-deg=0",
     lco_start_perturbation="tip-twist-deg=10",
+    branch_speeds=(28.0, 31.0),
+    branch_orbits=20,
 )
 
 QUICK = Settings(
@@ -86,6 +90,8 @@ QUICK = Settings(
     lco_dt=2e-3,
     lco_perturbation="tip-twist-deg=0",
     lco_start_perturbation="tip-twist-deg=10",
+    branch_speeds=(28.0, 31.0),
+    branch_orbits=9,
 )
 
 
@@ -98,8 +104,8 @@ def settings_for(quick: bool) -> Settings:
 TYPICAL_S = {
     False: {"table1": 1.6, "fig03": 1.3, "fig04": 1.9, "fig05": 1.5, "fig06": 2.4, "fig07ab": 1.3, "fig07d": 0.6,
             "fig08": 0.9, "flutter": 4.8, "fig07c": 0.4, "fig09abc": 0.9, "fig09d": 6.6, "fig10": 1.6, "lco": 206.0,
-            "summary": 0.0},
+            "lco_branch": 40.0, "summary": 0.0},
     True: {"table1": 1.4, "fig03": 1.2, "fig04": 2.3, "fig05": 1.3, "fig06": 1.6, "fig07ab": 0.7, "fig07d": 0.5,
            "fig08": 1.2, "flutter": 1.6, "fig07c": 0.4, "fig09abc": 1.4, "fig09d": 0.4, "fig10": 1.2, "lco": 7.3,
-           "summary": 0.0},
+           "lco_branch": 5.0, "summary": 0.0},
 }

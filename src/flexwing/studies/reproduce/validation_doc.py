@@ -43,6 +43,15 @@ SECTIONS = (
      "Tang & Dowell wing with tip store and NACA 0012 (`tang_dowell_naca0012`, flutter 29.26 m/s about the "
      "nonlinear equilibrium), each run from the previous run's final state; the longer runs and the end of the "
      "branch near 30.5 m/s are in docs/time-marching.md."),
+    ("lco_branch_points", "Limit cycles by continuation: the Hopf point and the fold",
+     "The sub-critical behaviour near the flutter boundary that the paper announces, on the same wing: the branch "
+     "of periodic orbits of the full model followed from its Hopf point by continuation, each orbit's stability "
+     "from its Floquet multipliers (docs/limit-cycles.md). The Hopf point is the flutter speed of the nonlinear "
+     "approach; the stable cycles grow from it up to the fold, where the branch turns back as unstable cycles, "
+     "the threshold beyond which a disturbance grows."),
+    ("lco_branch_vs_marching", "Limit cycles by continuation against time marching",
+     "The stable cycle of the branch at the speeds of the time-marching runs above. A run still growing or "
+     "decaying at its end has not reached its cycle (docs/limit-cycles.md compares with 40 s runs: within 0.3 %)."),
 )
 MARK = "<!-- flexwing-validation"
 BEGIN_DATA = "## Data"
