@@ -107,12 +107,12 @@ def test_reproduce_progress_gives_elapsed_time_and_an_estimate():
             clock.t += 60.0
             show(ProgressEvent(14, n, "lco", "Post-flutter limit cycles", "update", 60.0 * k, f"run {k}/3 done"))
     lines = stream.getvalue().splitlines()
-    assert lines[0] == "flexwing reproduce: [1/15] Table 1: started"
-    assert lines[1].startswith("flexwing reproduce: [1/15] Table 1: done (0.2 s); 0.2 s in all, about ")
-    assert lines[2] == "flexwing reproduce: [14/15] Post-flutter limit cycles: started (typically 3 min 26 s)"
+    assert lines[0] == f"flexwing reproduce: [1/{n}] Table 1: started"
+    assert lines[1].startswith(f"flexwing reproduce: [1/{n}] Table 1: done (0.2 s); 0.2 s in all, about ")
+    assert lines[2] == f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: started (typically 3 min 26 s)"
     # Table 1 took 0.2 s against its typical 1.6 s: the pace (0.2 + 20)/(1.6 + 20) scales the limit
     # cycles' typical 206 s to 193 s, 133 s of them left after the first minute
-    assert lines[3] == ("flexwing reproduce: [14/15] Post-flutter limit cycles: run 1/3 done, 1 min 00 s so far, "
+    assert lines[3] == (f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: run 1/3 done, 1 min 00 s so far, "
                         "about 2 min 13 s left in it")
     assert len(lines) == 6
 
