@@ -132,7 +132,8 @@ AIRCRAFT = {
 
 
 def test_all_shipped_cases_are_tested():
-    assert set(shipped_cases()) == set(PUBLISHED) | set(AIRCRAFT)
+    # pazy (stations, point masses): its data and round trip are checked in tests/validation/test_pazy.py
+    assert set(shipped_cases()) == set(PUBLISHED) | set(AIRCRAFT) | {"pazy"}
 
 
 @pytest.mark.parametrize("name", sorted(AIRCRAFT))
@@ -472,7 +473,8 @@ def test_check_json(tmp_path, capsys):
     assert summary["stores"][0]["mass"] == 0.5 and summary["loads"][0]["follower"] is True
     assert summary["aero"] == {"airfoil": "naca0012_re5e6", "model": "wagner", "constants": {"A1": 0.165,
                                                                                             "b1": 0.0455},
-                               "apparent_mass": False}
+                               "apparent_mass": False, "induced": "none", "mirror": True, "tip_loss": "none",
+                               "tip_loss_tau": None, "tip_loss_table": []}
     assert summary["warnings"] == []
 
 

@@ -219,7 +219,7 @@ class WingPeriodMap:
                    "X": slice(3 * nq, 3 * nq + self.nX), "b": slice(3 * nq + self.nX, self.size)}
         res = ws.residual
         elements = res.strips.elements if res.strips is not None else np.zeros(0, int)
-        self._colouring = stability_pattern(self.topology, elements, self.X_shape[1])
+        self._colouring = stability_pattern(self.topology, elements, self.X_shape[1], coupled=res.coupled_strips)
         return self.equilibrium_coordinates(ws)
 
     def equilibrium_coordinates(self, ws: WingSystem) -> np.ndarray:
