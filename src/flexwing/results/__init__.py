@@ -6,6 +6,7 @@ make them and import nothing above the solvers.
 - :mod:`flexwing.results.flutter` -- eigenvalues versus speed, flutter and divergence;
 - :mod:`flexwing.results.history` -- time histories and the start of a run;
 - :mod:`flexwing.results.limit_cycle` -- limit cycles found in a record, bifurcation diagrams;
+- :mod:`flexwing.results.limit_cycle_branch` -- branches of limit cycles by continuation;
 - :mod:`flexwing.results.gust` -- gust frequency responses, turbulence, tuned discrete gusts;
 - :mod:`flexwing.results.section` -- two-dimensional section runs;
 - :mod:`flexwing.results.sweep` -- parameter sweeps.
@@ -14,6 +15,7 @@ make them and import nothing above the solvers.
 _WHERE = {"FlutterResult": "flutter", "SpeedPoint": "flutter", "DiscreteGust": "gust", "GustResponse": "gust",
           "TunedGust": "gust", "Turbulence": "gust", "InitialCondition": "history", "TimeHistory": "history",
           "BifurcationPoint": "limit_cycle", "BifurcationResult": "limit_cycle", "LimitCycle": "limit_cycle",
+          "HopfPoint": "limit_cycle_branch", "LimitCycleBranch": "limit_cycle_branch", "Orbit": "limit_cycle_branch",
           "SectionResult": "section", "MemberShape": "static", "ModalResult": "static", "Mode": "static",
           "StaticResult": "static", "SweepResult": "sweep"}
 

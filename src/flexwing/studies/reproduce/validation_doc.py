@@ -53,6 +53,15 @@ SECTIONS = (
     ("pazy_flutter", "The Pazy wing: the hump mode's onset and offset",
      "About the nonlinear equilibria, as the speed rises. Test at 5°: Drachinsky et al. 2022, speed raised; UM/NAST: "
      "tip loss. Strip theory has no hump: its entries are its first crossing, a flap-dominated mode."),
+    ("lco_branch_points", "Limit cycles by continuation: the Hopf point and the fold",
+     "The sub-critical behaviour near the flutter boundary that the paper announces, on the same wing: the branch "
+     "of periodic orbits of the full model followed from its Hopf point by continuation, each orbit's stability "
+     "from its Floquet multipliers (docs/limit-cycles.md). The Hopf point is the flutter speed of the nonlinear "
+     "approach; the stable cycles grow from it up to the fold, where the branch turns back as unstable cycles, "
+     "the threshold beyond which a disturbance grows."),
+    ("lco_branch_vs_marching", "Limit cycles by continuation against time marching",
+     "The stable cycle of the branch at the speeds of the time-marching runs above. A run still growing or "
+     "decaying at its end has not reached its cycle (docs/limit-cycles.md compares with 40 s runs: within 0.3 %)."),
 )
 MARK = "<!-- flexwing-validation"
 BEGIN_DATA = "## Data"
