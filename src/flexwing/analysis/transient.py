@@ -56,8 +56,13 @@ def mechanical_energy(beam: BeamModel, x: np.ndarray, p: np.ndarray, v: np.ndarr
     st = BeamState(np.asarray(x, float), np.asarray(p, float))
     S, J = nodal_inertia(beam, st)
     u, w = v[:, :3], v[:, 3:]
-    T = 0.5 * np.sum(beam.mass * np.sum(u * u, axis=1)) + np.sum(u * np.cross(w, S)) \
-        + 0.5 * np.einsum("ni,nij,nj->", w, J, w)
+    if beam.consistent is not None:  # T = 1/2 v . M v of the consistent elements
+        from flexwing.structure.inertia import consistent_kinetic_energy
+
+        T = consistent_kinetic_energy(beam.consistent, st.p, v)
+    else:
+        T = 0.5 * np.sum(beam.mass * np.sum(u * u, axis=1)) + np.sum(u * np.cross(w, S)) \
+            + 0.5 * np.einsum("ni,nij,nj->", w, J, w)
     E = T + float(np.real(strain_energy(beam, st)))
     if gravity is not None:
         g = np.asarray(gravity, float)
@@ -225,7 +230,7 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
         v0 = v0 + dv
     if X0 is None:  # at rest, or a held start: the lag states are steady there
         X0 = residual.steady_states(state0)
-    if residual.topology.hinges:
+    if residual.topology.hinges or beam.consistent is not None:
         mass = residual.mass_matrix(state0) + residual.added_mass_matrix(state0)
     else:
         from flexwing.structure.beam import mass_matrix_blocks

@@ -59,7 +59,10 @@ class Member:
     ``reference_line`` is a list of keypoints in global axes (m), joined by straight segments;
     ``sections`` are the section stations along it (``eta`` = arc-length fraction from its first
     keypoint); ``aero`` says whether it carries aerodynamic strips; ``airfoil`` (None: the case's
-    ``aero.airfoil``) is the airfoil of its strips unless a station names its own."""
+    ``aero.airfoil``) is the airfoil of its strips unless a station names its own.  ``inertia``
+    is how its elements carry their distributed inertia: ``"lumped"`` (rigid bodies at the nodes)
+    or ``"consistent"`` (the centre-of-mass line interpolated linearly between the nodes,
+    :mod:`flexwing.structure.inertia`)."""
 
     name: str
     reference_line: tuple[Vec3, ...]
@@ -67,6 +70,7 @@ class Member:
     sections: tuple[Section, ...]
     aero: bool = True
     airfoil: Optional[str] = None
+    inertia: str = "lumped"
 
     @property
     def span(self) -> float:

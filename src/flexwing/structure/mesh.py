@@ -28,6 +28,7 @@ from functools import cached_property
 import numpy as np
 
 from flexwing.model import Case, JointKind, Member, Section
+from flexwing.structure.inertia import ConsistentInertia
 from flexwing.structure.rotations import matrix_to_quat, rotation_about
 from flexwing.structure.topology import Topology, build_topology
 
@@ -95,6 +96,8 @@ class BeamModel:
     chord_sign: np.ndarray = None  # (n_elem,) +1 where e1 points aft, -1 where forward
     aero_elements: np.ndarray = None  # (n_elem,) indices of the elements that carry strips
     pitch_center: np.ndarray = None  # (3,) the point the root angle of attack turns the structure about
+    #: the inertia of consistent elements (None: every element lumped, the bodies mass, S, J above)
+    consistent: ConsistentInertia = None
 
     @property
     def n_node(self) -> int:
@@ -391,7 +394,7 @@ def build_beam(case: Case) -> BeamModel:
         np.add.at(J, nodes, np.einsum("eij,ejk,elk->eil", E, J_mat, E))
 
     first = case.members[0].name
-    store_nodes = []
+    store_nodes, store_bodies = [], []
     for st in case.stores:
         mm = members[index[st.member or first]]
         local = int(np.argmin(np.abs(mm.eta - st.eta)))
@@ -409,6 +412,8 @@ def build_beam(case: Case) -> BeamModel:
         S[i] += Ee @ (st.mass * o)
         J[i] += Ee @ Jn @ Ee.T
         store_nodes.append(i)
+        store_bodies.append((i, st.mass, Ee @ (st.mass * o), Ee @ Jn @ Ee.T))
+    consistent = _consistent_inertia(case, conn, elem_member, E, L0, mu, d, J_sec, n_node, store_bodies)
 
     ln, lf, lm, lfol = [], [], [], []
     for ld in case.loads:
@@ -428,8 +433,45 @@ def build_beam(case: Case) -> BeamModel:
         load_moment=np.array(lm, float).reshape(-1, 3), load_follower=np.array(lfol, bool),
         store_node=np.array(store_nodes, int), root_pitch=pitch,
         topology=topology, members=tuple(members), elem_member=elem_member, eta_mid=eta_mid,
-        chord_sign=chord_sign, aero_elements=aero_elements, pitch_center=center,
+        chord_sign=chord_sign, aero_elements=aero_elements, pitch_center=center, consistent=consistent,
     )
+
+
+def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_node: int,
+                        store_bodies) -> ConsistentInertia | None:
+    """The inertia of the members with ``inertia = "consistent"`` (:mod:`flexwing.structure.inertia`),
+    None if every member is lumped.  ``d`` is each element's centre-of-mass offset along its e1,
+    ``J_sec`` its section inertia per unit length about the reference line (element frame)."""
+    is_c = np.array([case.members[k].inertia == "consistent" for k in elem_member], bool)
+    if not is_c.any():
+        return None
+    node_mass = np.zeros(n_node)
+    node_S = np.zeros((n_node, 3))
+    node_J = np.zeros((n_node, 3, 3))
+    half = 0.5 * L0
+    # about the centre of mass: the offset along e1 leaves the rotary inertia about e1 alone
+    J_c = J_sec.copy()
+    J_c[:, 1, 1] -= mu * d**2
+    J_c[:, 2, 2] -= mu * d**2
+    for side in (0, 1):
+        nodes = conn[:, side]
+        m_half = np.where(is_c, 0.0, mu * half)
+        s_mat = np.zeros((conn.shape[0], 3))
+        s_mat[:, 0] = m_half * d
+        J_mat = np.where(is_c[:, None, None], J_c, J_sec) * half[:, None, None]
+        J_mat[:, 0, 0] += m_half * half**2 / 3
+        J_mat[:, 2, 2] += m_half * half**2 / 3
+        np.add.at(node_mass, nodes, m_half)
+        np.add.at(node_S, nodes, np.einsum("eij,ej->ei", E, s_mat))
+        np.add.at(node_J, nodes, np.einsum("eij,ejk,elk->eil", E, J_mat, E))
+    for i, m, s, j in store_bodies:
+        node_mass[i] += m
+        node_S[i] += s
+        node_J[i] += j
+    el = np.flatnonzero(is_c)
+    offset = E[el, :, 0] * d[el, None]
+    return ConsistentInertia(elements=el, n1=conn[el, 0].copy(), n2=conn[el, 1].copy(), mass=mu[el] * L0[el],
+                             offset=offset, node_mass=node_mass, node_S=node_S, node_J=node_J)
 
 
 def section_corners(beam: BeamModel, x: np.ndarray, R: np.ndarray) -> np.ndarray:

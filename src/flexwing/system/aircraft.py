@@ -76,6 +76,8 @@ def mass_properties(beam, state=None) -> MassProperties:
     from flexwing.structure.beam import BeamState, nodal_inertia
 
     state = state if state is not None else BeamState.reference(beam)
+    if beam.consistent is not None:
+        return _consistent_mass_properties(beam, state)
     x = np.asarray(state.x, float).real
     S, J = nodal_inertia(beam, state)
     S, J = np.asarray(S, float).real, np.asarray(J, float).real
@@ -92,6 +94,20 @@ def mass_properties(beam, state=None) -> MassProperties:
         I += J[i] + m[i] * (ri @ ri * np.eye(3) - np.outer(ri, ri)) \
             + (2.0 * (ri @ si) * np.eye(3) - np.outer(ri, si) - np.outer(si, ri))
     return MassProperties(M, cg, I)
+
+
+def _consistent_mass_properties(beam, state) -> MassProperties:
+    """Mass properties of a model with consistent elements: its mass matrix on the rigid-body
+    motions about the origin, Phi^T M Phi = [[m I, -m hat(c)], [m hat(c), I_O]]."""
+    from flexwing.structure.inertia import consistent_mass_matrix
+
+    Phi = rigid_body_modes(beam, state, np.zeros(3))
+    M6 = Phi.T @ np.real(consistent_mass_matrix(beam.consistent, np.asarray(state.p, float))) @ Phi
+    m = float(M6[0, 0])
+    mc = np.array([M6[5, 1], M6[3, 2], M6[4, 0]])  # hat(m c) = M6[3:, :3]
+    cg = mc / m
+    I = M6[3:, 3:] - m * (cg @ cg * np.eye(3) - np.outer(cg, cg))
+    return MassProperties(m, cg, 0.5 * (I + I.T))
 
 
 def rigid_body_modes(beam, state, centre) -> np.ndarray:

@@ -208,7 +208,8 @@ class Dynamics:
         three_d = strips is not None and (strips.lifting_line is not None or strips._factor is not None)
         if (topo.hinges or np.any(self._rooted) or not topo.fixed.size or res.root_pitch is not None or res.linear
                 or res.point_loads or res.dead_load is not None or (strips is not None and strips.apparent_mass)
-                or three_d or res.thrust is not None or res.controls is not None or res.steady_motion is not None):
+                or three_d or res.thrust is not None or res.controls is not None or res.steady_motion is not None
+                or self.beam.consistent is not None):  # consistent inertia: the numpy residual only
             return None
         from flexwing.aero import kernels as AK
         from flexwing.structure.beam import _inertia_arrays, _kernel_ends

@@ -166,7 +166,7 @@ def _massless_unknowns(residual: Residual, state: BeamState) -> int:
     """How many unknowns carry no mass: the zero rows of the mass matrix on the unknowns (without
     hinges those of the free nodes' 6 x 6 blocks, without assembling the matrix)."""
     topo = residual.topology
-    if topo.hinges:
+    if topo.hinges or residual.beam.consistent is not None:
         return int(np.sum(~np.any(residual.mass_matrix(state) != 0.0, axis=1)))
     blocks = mass_matrix_blocks(residual.beam, state)[topo.free]
     return int(np.sum(~np.any(blocks != 0.0, axis=-1)))

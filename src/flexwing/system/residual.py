@@ -12,7 +12,8 @@ velocities, hinge rates) and the lag states X of the strips::
   or ``K0 u`` for the linear structural model;
 - ``f_in``   inertia of the lumped nodal rigid bodies with gravity folded in (mass m, first moment S,
   inertia J about the node, current and spatial):
-  force ``m (a - lam g) + alpha x S + omega x (omega x S)``, moment ``S x (a - lam g) + J alpha + omega x (J omega)``;
+  force ``m (a - lam g) + alpha x S + omega x (omega x S)``, moment ``S x (a - lam g) + J alpha + omega x (J omega)``
+  (or of consistent elements, :mod:`flexwing.structure.inertia`);
 - ``M_a``    the flat plate's apparent mass (``aero.apparent_mass``);
 - ``f_loads`` the prescribed point loads (dead or follower) and the thrusts (:mod:`flexwing.system.aircraft`),
   ``f_aero`` the strips, with the increments of deflected control surfaces (:mod:`flexwing.aero.controls`);
@@ -270,6 +271,10 @@ class Residual:
 
     def inertia(self, state: BeamState, v_n, vd_n) -> np.ndarray:
         """Nodal inertia forces minus gravity (..., n_node, 6) at nodal rates ``v_n, vd_n``."""
+        if self.beam.consistent is not None:  # consistent elements (numpy only)
+            from flexwing.structure.inertia import consistent_inertia_forces
+
+            return consistent_inertia_forces(self.beam.consistent, state.p, self.g, v_n, vd_n)
         if compiled.kernels("structure") is not None:
             return inertia_forces(self.beam, state, self.g, v_n, vd_n)
         S, J = nodal_inertia(self.beam, state)
@@ -417,7 +422,17 @@ class Residual:
         return self.strips is not None and self.strips.coupled
 
     def mass_matrix(self, state: BeamState) -> np.ndarray:
-        """Mass matrix on the unknowns (dense): T^T M_n T of the nodal rigid-body blocks."""
+        """Mass matrix on the unknowns (dense): T^T M_n T of the nodal rigid-body blocks, or of the
+        nodal mass matrix of consistent elements (:mod:`flexwing.structure.inertia`)."""
+        if self.beam.consistent is not None:
+            from flexwing.structure.inertia import consistent_mass_matrix
+
+            Mn = consistent_mass_matrix(self.beam.consistent, state.p)
+            if not self.topology.hinges:
+                rows = (6 * self.topology.free[:, None] + np.arange(6)).reshape(-1)
+                return Mn[np.ix_(rows, rows)]
+            T = self.transformation(state)
+            return T.T @ Mn @ T
         return self._on_unknowns(mass_matrix_blocks(self.beam, state), state)
 
     def added_mass_matrix(self, state: BeamState) -> np.ndarray:

@@ -52,11 +52,13 @@ def _to_case(doc: CaseDocument, source: str) -> Case:
     if doc.wing is not None:
         w = doc.wing
         line = ((0.0, 0.0, 0.0), (0.0, w.span, 0.0)) if w.span is not None else _tupled(w.reference_line)
-        members = (Member(WING, reference_line=line, elements=w.elements, sections=_sections(doc)),)
+        members = (Member(WING, reference_line=line, elements=w.elements, sections=_sections(doc),
+                          inertia=w.inertia),)
         joints, clamps = (), (Clamp(MemberPoint(WING, 0.0)),)
     else:
         members = tuple(Member(m.name, reference_line=_tupled(m.reference_line), elements=m.elements,
-                               sections=_sections(m), aero=m.aero, airfoil=m.airfoil) for m in doc.member)
+                               sections=_sections(m), aero=m.aero, airfoil=m.airfoil, inertia=m.inertia)
+                        for m in doc.member)
         joints = tuple(Joint(_member_point(j.at[0]), _member_point(j.at[1]), kind=JointKind(j.kind),
                              axis=tuple(j.axis), stiffness=j.stiffness, damping=j.damping) for j in doc.joint)
         clamps = tuple(Clamp(_member_point(c.at)) for c in doc.clamp)
@@ -139,6 +141,8 @@ def case_to_document(case: Case) -> dict:
         line = [list(p) for p in wing.reference_line]
         straight = len(line) == 2 and line[0] == [0, 0, 0] and line[1][0] == 0 and line[1][2] == 0 and line[1][1] > 0
         doc["wing"] = ({"span": line[1][1]} if straight else {"reference_line": line}) | {"elements": wing.elements}
+        if wing.inertia != "lumped":
+            doc["wing"]["inertia"] = wing.inertia
         _section_keys(doc, wing.sections)
     else:
         doc["member"] = []
@@ -147,6 +151,8 @@ def case_to_document(case: Case) -> dict:
                      "aero": m.aero}
             if m.airfoil is not None:
                 entry["airfoil"] = m.airfoil
+            if m.inertia != "lumped":
+                entry["inertia"] = m.inertia
             _section_keys(entry, m.sections, "member.")
             doc["member"].append(entry)
         if case.joints:

@@ -17,6 +17,23 @@ from pydantic_core import PydanticCustomError
 BUILTIN_AIRFOILS = ("naca0012", "naca0012_re5e6", "naca0018", "naca6315", "flat_plate")
 #: aerodynamic models (``[aero] model``)
 AERO_MODELS = ("riso", "wagner", "quasi-steady", "steady")
+#: how a member's elements carry their inertia (``[wing] inertia``, ``[[member]] inertia``)
+INERTIA_MODELS = ("lumped", "consistent")
+INERTIA_DESCRIPTION = (
+    "inertia of the beam elements: lumped (each half element a rigid body at its node; converges as h^2 from "
+    "below) or consistent (the centre-of-mass line interpolated linearly between the nodes, the section's "
+    "rotary inertia about it lumped; converges as h^2 from above, with twice the cost of a modes call and the "
+    "time steps on the numpy code)")
+
+
+def check_inertia(value):
+    """``inertia``: one of :data:`INERTIA_MODELS`."""
+    if isinstance(value, str) and value not in INERTIA_MODELS:
+        raise problem("must be one of " + ", ".join(INERTIA_MODELS), value=value,
+                      hint=did_you_mean(value, INERTIA_MODELS) or "lumped | consistent")
+    return value
+
+
 #: Jones' approximation of the Wagner function, the default indicial constants
 WAGNER_A1, WAGNER_A2 = 0.165, 0.335
 

@@ -8,7 +8,8 @@ from typing import Annotated, Literal, Optional
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
-from flexwing.io.schema.common import NO_VALUE, Table, Vec3, _member_name, check_line, key, problem
+from flexwing.io.schema.common import (INERTIA_DESCRIPTION, INERTIA_MODELS, NO_VALUE, Table, Vec3, _member_name,
+                                       check_inertia, check_line, key, problem)
 from flexwing.io.schema.tables import SectionTable, StationTable, check_stations, resolve_airfoil
 
 
@@ -24,6 +25,8 @@ class MemberTable(Table):
     aero: bool = key("true: the member carries aerodynamic strips; false: structure only (a boom, a pod)", True)
     airfoil: Optional[str] = key("airfoil of the member's strips: built-in name or polar file", None,
                                  default_text="[aero] airfoil", allowed_text="a built-in name or an existing file")
+    inertia: Literal["lumped", "consistent"] = key(INERTIA_DESCRIPTION, "lumped",
+                                                    allowed_text=" | ".join(INERTIA_MODELS))
     section: Optional[SectionTable] = key("uniform section of the member (or [[member.sections]])", None)
     sections: Optional[Annotated[list[StationTable], Field(min_length=2)]] = key(
         "section stations along the member (or [member.section])", None)
@@ -31,6 +34,7 @@ class MemberTable(Table):
     _name = field_validator("name")(classmethod(lambda cls, v: _member_name(v)))
     _line = field_validator("reference_line")(classmethod(lambda cls, v: check_line(v)))
     _stations = field_validator("sections")(classmethod(lambda cls, v: check_stations(v)))
+    _inertia = field_validator("inertia", mode="before")(classmethod(lambda cls, v: check_inertia(v)))
 
     @field_validator("airfoil")
     @classmethod
