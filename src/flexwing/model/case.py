@@ -60,9 +60,9 @@ class Member:
     ``sections`` are the section stations along it (``eta`` = arc-length fraction from its first
     keypoint); ``aero`` says whether it carries aerodynamic strips; ``airfoil`` (None: the case's
     ``aero.airfoil``) is the airfoil of its strips unless a station names its own.  ``inertia``
-    is how its elements carry their distributed inertia: ``"lumped"`` (rigid bodies at the nodes)
-    or ``"consistent"`` (the centre-of-mass line interpolated linearly between the nodes,
-    :mod:`flexwing.structure.inertia`)."""
+    is how its elements carry their distributed inertia: ``"lumped"`` (rigid bodies at the nodes),
+    ``"consistent"`` or ``"cubic"`` (the centre-of-mass line interpolated linearly or by cubic
+    Hermite polynomials between the nodes, :mod:`flexwing.structure.inertia`)."""
 
     name: str
     reference_line: tuple[Vec3, ...]

@@ -28,7 +28,7 @@ from functools import cached_property
 import numpy as np
 
 from flexwing.model import Case, JointKind, Member, Section
-from flexwing.structure.inertia import ConsistentInertia
+from flexwing.structure.inertia import TABLES, ConsistentInertia
 from flexwing.structure.rotations import matrix_to_quat, rotation_about
 from flexwing.structure.topology import Topology, build_topology
 
@@ -413,7 +413,7 @@ def build_beam(case: Case) -> BeamModel:
         J[i] += Ee @ Jn @ Ee.T
         store_nodes.append(i)
         store_bodies.append((i, st.mass, Ee @ (st.mass * o), Ee @ Jn @ Ee.T))
-    consistent = _consistent_inertia(case, conn, elem_member, E, L0, mu, d, J_sec, n_node, store_bodies)
+    consistent = _consistent_inertia(case, conn, elem_member, E, L0, mu, d, J_sec, n_node, store_bodies, mass, S)
 
     ln, lf, lm, lfol = [], [], [], []
     for ld in case.loads:
@@ -438,13 +438,25 @@ def build_beam(case: Case) -> BeamModel:
 
 
 def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_node: int,
-                        store_bodies) -> ConsistentInertia | None:
+                        store_bodies, mass, S) -> ConsistentInertia | None:
     """The inertia of the members with ``inertia = "consistent"`` (:mod:`flexwing.structure.inertia`),
     None if every member is lumped.  ``d`` is each element's centre-of-mass offset along its e1,
     ``J_sec`` its section inertia per unit length about the reference line (element frame)."""
-    is_c = np.array([case.members[k].inertia == "consistent" for k in elem_member], bool)
+    kind = [case.members[k].inertia for k in elem_member]
+    is_c = np.array([k != "lumped" for k in kind], bool)
     if not is_c.any():
         return None
+    linear = np.array([k == "consistent" for k in kind], bool)
+    bad = linear & (d != 0.0) & (J_sec[:, 0, 0] == 0.0)
+    if bad.any():
+        from flexwing.errors import InputError
+
+        m = case.members[int(elem_member[np.flatnonzero(bad)[0]])]
+        raise InputError("wing.inertia" if case.is_single_wing else f"member.{m.name}.inertia",
+                         "consistent (linear) elements with the centre of mass off the reference line and no "
+                         "inertia_flap leave the rotation about the offset without inertia (a singular mass matrix "
+                         "that time marching cannot start from)", value="consistent",
+                         hint='use inertia = "cubic", or give the sections their inertia_flap')
     node_mass = np.zeros(n_node)
     node_S = np.zeros((n_node, 3))
     node_J = np.zeros((n_node, 3, 3))
@@ -471,7 +483,10 @@ def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_no
     el = np.flatnonzero(is_c)
     offset = E[el, :, 0] * d[el, None]
     return ConsistentInertia(elements=el, n1=conn[el, 0].copy(), n2=conn[el, 1].copy(), mass=mu[el] * L0[el],
-                             offset=offset, node_mass=node_mass, node_S=node_S, node_J=node_J)
+                             offset=offset, tangent=E[el, :, 1] * L0[el, None],
+                             table=np.array([TABLES[kind[e]] for e in el]).reshape(-1, 6, 6),
+                             node_mass=node_mass, node_S=node_S, node_J=node_J,
+                             gravity_mass=mass.copy(), gravity_S=S.copy())
 
 
 def section_corners(beam: BeamModel, x: np.ndarray, R: np.ndarray) -> np.ndarray:

@@ -18,19 +18,19 @@ BUILTIN_AIRFOILS = ("naca0012", "naca0012_re5e6", "naca0018", "naca6315", "flat_
 #: aerodynamic models (``[aero] model``)
 AERO_MODELS = ("riso", "wagner", "quasi-steady", "steady")
 #: how a member's elements carry their inertia (``[wing] inertia``, ``[[member]] inertia``)
-INERTIA_MODELS = ("lumped", "consistent")
+INERTIA_MODELS = ("lumped", "consistent", "cubic")
 INERTIA_DESCRIPTION = (
-    "inertia of the beam elements: lumped (each half element a rigid body at its node; converges as h^2 from "
-    "below) or consistent (the centre-of-mass line interpolated linearly between the nodes, the section's "
-    "rotary inertia about it lumped; converges as h^2 from above, with twice the cost of a modes call and the "
-    "time steps on the numpy code)")
+    "inertia of the beam elements: lumped (each half element a rigid body at its node), consistent (the velocity "
+    "of the centre-of-mass line interpolated linearly between the nodes) or cubic (the reference line by cubic "
+    "Hermite polynomials of its nodal positions and tangents, the offset linearly); the section rotary inertia "
+    "about the centre of mass stays at the nodes; see docs/theory.md for accuracy and cost")
 
 
 def check_inertia(value):
     """``inertia``: one of :data:`INERTIA_MODELS`."""
     if isinstance(value, str) and value not in INERTIA_MODELS:
         raise problem("must be one of " + ", ".join(INERTIA_MODELS), value=value,
-                      hint=did_you_mean(value, INERTIA_MODELS) or "lumped | consistent")
+                      hint=did_you_mean(value, INERTIA_MODELS) or "lumped | consistent | cubic")
     return value
 
 
