@@ -137,7 +137,8 @@ def consistent_inertia_forces(ci: ConsistentInertia, p, g, v_n, vd_n) -> np.ndar
     out = _lumped(ci.node_mass, ci.node_S, ci.node_J, p, v_n, vd_n)
     if np.any(g):  # gravity as on the lumped bodies (the loads of statics)
         S = matvec(quat_to_matrix(p), ci.gravity_S)
-        out = out - np.concatenate((ci.gravity_mass[:, None] * g, cross(S, np.broadcast_to(g, S.shape))), axis=-1)
+        out = out - np.concatenate((np.broadcast_to(ci.gravity_mass[:, None] * g, S.shape),
+                                    cross(S, np.broadcast_to(g, S.shape))), axis=-1)
     if ci.elements.size == 0:
         return out
     nodes, arms = _points(ci, p)
