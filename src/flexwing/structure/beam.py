@@ -259,7 +259,8 @@ def strain_energy(beam: BeamModel, state: BeamState) -> complex:
 
 
 def nodal_inertia(beam: BeamModel, state: BeamState):
-    """Current first moments and inertia tensors of the lumped nodal bodies (global axes)."""
+    """Current first moments and inertia tensors of the lumped nodal bodies (global axes); with
+    consistent or cubic elements those of the lumped model, which gravity acts on."""
     R = state.rotation()
     S = matvec(R, beam.S)
     J = R @ beam.J @ np.swapaxes(R, -1, -2)
@@ -324,7 +325,9 @@ def mass_matrix_blocks(beam: BeamModel, state: BeamState) -> np.ndarray:
     """Nodal 6x6 mass blocks [[m I, -hat(S)], [hat(S), J]] about the current state, (n_node, 6, 6).
 
     From the inertia force m a + alpha x S + ... and moment S x a + J alpha + ... of
-    a rigid body whose mass centre is at S/m from the node.
+    a rigid body whose mass centre is at S/m from the node.  These are the lumped bodies: a model
+    with consistent or cubic elements (``beam.consistent``) has a coupled mass matrix,
+    :meth:`flexwing.system.residual.Residual.mass_matrix`.
     """
     from flexwing.structure.rotations import skew
 
