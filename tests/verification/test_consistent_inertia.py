@@ -20,9 +20,9 @@ References and tolerances:
   (4 f(h/2) - f(h)) / 3 from 40 and 80 elements meets the formula within 2e-5 (the h^4 rest).
   Lumped converges from below, consistent and cubic from above.
 - Time marching: a released 40 deg tip twist of the wing with its tip store and an offset
-  centre of mass (0.05 c aft), no air, gravity or damping, rho_inf = 0.95: the mechanical
-  energy with the consistent kinetic energy stays within 1e-3 (the scheme's own drift with lumped
-  inertia in the same run is 1e-4).
+  centre of mass (0.05 c aft), no air, gravity or damping, rho_inf = 0.95, 300 steps: the
+  mechanical energy with the consistent kinetic energy stays within 1e-3 (measured 1.2e-4 for
+  both; the scheme's own drift with lumped inertia in the same run is 1.0e-4).
 """
 
 from __future__ import annotations
@@ -166,7 +166,9 @@ def test_time_marching_conserves_the_consistent_energy():
 
     base = set_case_value(load_case("tang_dowell_store"), "wing.elements", 10)
     base = set_case_value(base, "section.mass_axis", 0.45)
-    for kind in ("cubic",):
+    # the linear element's rotations have only the sections' rotary inertia: give it some
+    base = set_case_value(set_case_value(base, "section.inertia_flap", 1e-6), "section.inertia_lag", 1e-6)
+    for kind in KINDS:
         case = set_case_value(base, "wing.inertia", kind)
         assert Dynamics(Residual(case))._fused_data() is None  # the fused step stands aside
         h = simulate(case, speed=0.0, t_end=0.3, dt=1e-3, perturbation="tip-twist-deg=40", aerodynamics=False,
@@ -178,14 +180,20 @@ def test_time_marching_conserves_the_consistent_energy():
         assert late.max() == pytest.approx(40.0, rel=0.01)
 
 
-def test_consistent_with_an_offset_and_no_flap_inertia_is_refused():
+def test_time_marching_refuses_linear_elements_without_rotary_inertia():
+    """The Tang & Dowell sections have no flap or lag rotary inertia: the linear element leaves
+    those nodal rotations massless (in directions that turn with the nodes), which time marching
+    cannot start from; the modes solve with the singular mass matrix (the test above)."""
+    from flexwing.analysis.transient import simulate
     from flexwing.errors import InputError
     from flexwing.io.case_file import load_case, set_case_value
 
-    case = set_case_value(set_case_value(load_case("tang_dowell"), "section.mass_axis", 0.45), "wing.inertia",
-                          "consistent")
+    case = set_case_value(set_case_value(load_case("tang_dowell"), "wing.elements", 6), "wing.inertia", "consistent")
+    assert build_beam(case).consistent.singular == "wing"
     with pytest.raises(InputError, match="wing.inertia"):
-        build_beam(case)
+        simulate(case, speed=0.0, t_end=0.01, dt=1e-3, aerodynamics=False)
+    cubic = set_case_value(case, "wing.inertia", "cubic")
+    assert build_beam(cubic).consistent.singular is None
 
 
 @pytest.mark.parametrize("kind", KINDS)

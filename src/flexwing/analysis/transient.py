@@ -193,6 +193,13 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
     ref = eq if ref is None else ref
     from flexwing.system.linear import natural_modes
 
+    if beam.consistent is not None and beam.consistent.singular is not None:
+        name = beam.consistent.singular
+        raise InputError("wing.inertia" if case.is_single_wing else f"member.{name}.inertia",
+                         "the consistent (linear) elements leave nodal rotations without inertia where the sections "
+                         "have no rotary inertia (inertia_flap, inertia_lag, inertia_twist - m d^2 about the centre of "
+                         "mass): time marching needs a regular mass matrix", value="consistent",
+                         hint='use inertia = "cubic" (or "lumped") to march in time')
     vacuo = Residual(case, beam, gravity=gravity)
     M = vacuo.mass_matrix(ref)
     C = None

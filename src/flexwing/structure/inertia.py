@@ -38,9 +38,10 @@ For a rigid motion of a straight element ``c'(s) = V + Omega x c(s)`` is linear 
 interpolations reproduce it: an element's mass, centre of mass and inertia tensor are those of
 the distributed section.  Gravity acts on the nodal masses and first moments of the lumped model
 (what statics uses), so the equilibria do not change.  Stores stay point bodies at their nodes.
-The linear element's rotations enter only through the offsets and ``J_c``: with the centre of
-mass off the reference line and no ``inertia_flap`` the rotation about the offset has no inertia
-(refused by :func:`flexwing.structure.mesh.build_beam`).
+The linear element's rotations enter only through the offsets and ``J_c``: without rotary inertia
+of the sections in flap, twist and lag (about their centre of mass) some nodal rotations have no
+inertia, in directions that turn with the nodes.  The modes and the linearised analyses solve
+with that singular mass matrix; time marching refuses it (:func:`flexwing.analysis.transient.simulate`).
 
 Everything here is numpy (complex-step safe); the compiled kernels and the fused time step do
 not implement it and stand aside for a model with consistent or cubic elements.
@@ -87,7 +88,8 @@ class ConsistentInertia:
     axis e2, ``table`` their W (n_c, 6, 6); ``node_mass``, ``node_S``, ``node_J`` what stays lumped
     at the nodes (stores, the lumped elements' half bodies, the rotary inertia of the sections
     about their centre-of-mass line); ``gravity_mass``, ``gravity_S`` the nodal mass and first
-    moment that gravity acts on (those of the lumped model, so that statics do not change)."""
+    moment that gravity acts on (those of the lumped model, so that statics do not change);
+    ``singular`` names a member whose mass matrix is singular (linear elements, no rotary inertia)."""
 
     elements: np.ndarray  # (n_c,)
     n1: np.ndarray  # (n_c,)
@@ -101,6 +103,8 @@ class ConsistentInertia:
     node_J: np.ndarray  # (n_node, 3, 3)
     gravity_mass: np.ndarray  # (n_node,)
     gravity_S: np.ndarray  # (n_node, 3)
+    #: the first member whose linear elements leave a rotation without inertia (None: a regular mass)
+    singular: str | None = None
 
 
 def _points(ci: ConsistentInertia, p):

@@ -446,17 +446,6 @@ def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_no
     is_c = np.array([k != "lumped" for k in kind], bool)
     if not is_c.any():
         return None
-    linear = np.array([k == "consistent" for k in kind], bool)
-    bad = linear & (d != 0.0) & (J_sec[:, 0, 0] == 0.0)
-    if bad.any():
-        from flexwing.errors import InputError
-
-        m = case.members[int(elem_member[np.flatnonzero(bad)[0]])]
-        raise InputError("wing.inertia" if case.is_single_wing else f"member.{m.name}.inertia",
-                         "consistent (linear) elements with the centre of mass off the reference line and no "
-                         "inertia_flap leave the rotation about the offset without inertia (a singular mass matrix "
-                         "that time marching cannot start from)", value="consistent",
-                         hint='use inertia = "cubic", or give the sections their inertia_flap')
     node_mass = np.zeros(n_node)
     node_S = np.zeros((n_node, 3))
     node_J = np.zeros((n_node, 3, 3))
@@ -482,11 +471,18 @@ def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_no
         node_J[i] += j
     el = np.flatnonzero(is_c)
     offset = E[el, :, 0] * d[el, None]
+    # the linear element's rotations have no inertia but the sections' own about their centre of mass
+    linear = np.array([kind[e] == "consistent" for e in el], bool)
+    diag = np.diagonal(J_c[el], axis1=1, axis2=2)
+    massless = linear & np.any(diag <= 0.0, axis=1)
+    singular = None
+    if massless.any():
+        singular = case.members[int(elem_member[el[np.flatnonzero(massless)[0]]])].name
     return ConsistentInertia(elements=el, n1=conn[el, 0].copy(), n2=conn[el, 1].copy(), mass=mu[el] * L0[el],
                              offset=offset, tangent=E[el, :, 1] * L0[el, None],
                              table=np.array([TABLES[kind[e]] for e in el]).reshape(-1, 6, 6),
                              node_mass=node_mass, node_S=node_S, node_J=node_J,
-                             gravity_mass=mass.copy(), gravity_S=S.copy())
+                             gravity_mass=mass.copy(), gravity_S=S.copy(), singular=singular)
 
 
 def section_corners(beam: BeamModel, x: np.ndarray, R: np.ndarray) -> np.ndarray:
