@@ -113,8 +113,11 @@ class _Evaluator:
         the (nearly rigid) axial stiffness would leak into it.  Without ``n_basis``,
         everything is on the unknowns themselves."""
         key = id(eq)
+        state = BeamState.reference(self.beam) if eq is None else eq.state
+        for k, entry in list(self._damping_cache.items()):
+            if k != key and _same_state(entry[0], state):  # the same configuration: the same modes, bit for bit
+                self._damping_cache = {key: entry}
         if key not in self._damping_cache:
-            state = BeamState.reference(self.beam) if eq is None else eq.state
             vacuo = Residual(self.case, self.beam, gravity=self.gravity)
             M = vacuo.mass_matrix(state)
             w2, Phi = natural_modes(vacuo, state, self.n_basis or vacuo.n_dof)
@@ -408,3 +411,9 @@ def modes_sweep(case: Case, speeds, *, model: str | None = None, n_modes: int = 
     """Frequencies and damping of the tracked modes versus speed (seed Fig. 7c), no refinement."""
     return flutter_sweep(case, speeds, approach=approach, model=model, n_modes=n_modes,
                          refine=False, progress=progress, lift_deficiency=lift_deficiency)
+
+
+def _same_state(a: BeamState, b: BeamState) -> bool:
+    """Whether two configurations are equal to the last bit (an equilibrium that did not move)."""
+    return (a.x.shape == b.x.shape and np.array_equal(a.x, b.x) and np.array_equal(a.p, b.p)
+            and np.array_equal(np.asarray(a.phi), np.asarray(b.phi)))
