@@ -23,11 +23,11 @@ from flexwing.studies.reproduce.tables import fmt, read_csv
 FIGURES = ("fig03_static_polar", "fig04_pitch_loops", "fig05_mexican_hat", "fig06_paths_naca0012",
            "fig07ab_paths_naca6315", "fig07c_frequencies_vs_speed", "fig07d_frequencies_vs_store", "fig08_wing3d",
            "flutter_vg", "fig09ab_root_loci", "fig09c_growth_vs_speed", "fig09d_flutter_vs_u0", "fig10_flutter_mode",
-           "lco_bifurcation", "pazy_comparison", "lco_branch")
+           "lco_branch", "pazy_comparison")
 TABLES = ("table1_frequencies", "fig03_polar_quantities", "fig04_loops", "fig05_mexican_hat", "fig06_paths_naca0012",
           "fig07ab_paths_naca6315", "fig07ab_hardening", "fig07c_frequencies_vs_speed", "fig07c_in_vacuo",
           "fig07d_frequencies_vs_store", "fig08_tip_positions", "flutter_speeds", "flutter_ratios",
-          "fig09abc_eigenvalues", "fig09d_flutter_vs_u0", "fig10_flutter_mode", "lco_bifurcation", "paper_vs_flexwing",
+          "fig09abc_eigenvalues", "fig09d_flutter_vs_u0", "fig10_flutter_mode", "paper_vs_flexwing",
           "pazy_frequencies", "pazy_static_5deg", "pazy_flutter", "lco_branch", "lco_branch_points",
           "lco_branch_vs_marching")
 DOC = Path(__file__).resolve().parents[2] / "docs" / "validation.md"
@@ -78,7 +78,7 @@ def test_report_is_self_contained(run):
 
     assert f"<td>{__version__}</td>" in text and "run time of this invocation" in text
     assert "[[store]]" in text and "tang_dowell_store.toml" in text  # the case files, as text
-    if not (out / "figures" / "lco_bifurcation.png").is_file():  # an absent piece is said so
+    if not (out / "figures" / "lco_branch.png").is_file():  # an absent piece is said so
         assert "Not in this report" in text and "Post-flutter limit cycles" in text
 
 
@@ -235,7 +235,7 @@ def test_the_main_results_are_result_files_that_plot(run, capsys):
     from flexwing.io.results import read_result
 
     out, _ = run
-    for name in ("static", "static_path", "modes", "flutter", "bifurcation", "lco_branch"):
+    for name in ("static", "static_path", "modes", "flutter", "lco_branch"):
         assert (out / f"{name}.nc").is_file() and (out / f"{name}.csv").is_file(), name
     assert read_result(out / "flutter.nc").approach == "linear"
     assert main(["plot", str(out / "static.nc")]) == 0
@@ -262,3 +262,41 @@ def test_pazy_tables_are_the_analyses(run):
     assert onset["root_angle_deg"] == 5.0 and onset["test"] == 43.0
     assert 40.0 < onset["lifting_line"] < 46.0
 
+
+
+def test_post_flutter_piece_is_the_branch_checked_by_time_marching(run):
+    """The post-flutter piece: its checks are measured against orbits of the branch it tabulates
+    (the unstable one nearest the settings' threshold speed; the stable one at the check speeds lies
+    on the stable part of the branch), and each check's outcome follows from its numbers."""
+    from flexwing.studies.reproduce.tables import pct
+
+    out, _ = run
+    branch = _table(out, "lco_branch")
+    checks = {r["check"]: r for r in _table(out, "lco_branch_vs_marching")}
+    assert set(checks) == {"on the stable cycle", "from the equilibrium", "inside the unstable cycle",
+                           "outside the unstable cycle"}
+    stable = sorted((r for r in branch if r["stable"] in (True, "True")), key=lambda r: r["speed_m_s"])
+    unstable = [r for r in branch if r["stable"] in (False, "False")]
+    on = checks["on the stable cycle"]
+    assert on["speed_m_s"] == QUICK.lco_speeds[0] and on["t_end_s"] == QUICK.lco_t_end
+    a = np.interp(on["speed_m_s"], [r["speed_m_s"] for r in stable], [r["amplitude_twist_deg"] for r in stable])
+    assert on["cycle_amplitude_twist_deg"] == pytest.approx(a, rel=0.02)  # on the branch, between its orbits
+    # started on the cycle, the run stays on it: the issue's tolerances (1 %, 0.5 %)
+    assert abs(on["diff_amplitude_pct"]) < 1.0 and abs(on["diff_frequency_pct"]) < 0.5
+    assert on["diff_amplitude_pct"] == pytest.approx(pct(on["marching_amplitude_twist_deg"],
+                                                         on["cycle_amplitude_twist_deg"]), rel=1e-9)
+    assert on["outcome"] == "stays on the cycle"
+    near = min(unstable, key=lambda r: abs(r["speed_m_s"] - QUICK.lco_threshold_speed))
+    for where in ("inside", "outside"):
+        c = checks[f"{where} the unstable cycle"]
+        assert c["speed_m_s"] == near["speed_m_s"]
+        assert c["cycle_amplitude_twist_deg"] == near["amplitude_twist_deg"]
+        assert c["floquet_max"] == near["floquet_max"] and c["floquet_max"] > 1.0
+    inside, outside = checks["inside the unstable cycle"], checks["outside the unstable cycle"]
+    assert inside["end_amplitude_twist_deg"] < inside["start_amplitude_twist_deg"] < near["amplitude_twist_deg"]
+    assert inside["outcome"] == "moves away inwards"
+    assert outside["outcome"] in ("moves away outwards", "runs away")
+    # the deviation from the unstable cycle grows as its Floquet multiplier says (linear: within 20 %)
+    for c in (inside, outside):
+        assert c["deviation_growth"] > 1.0
+        assert c["deviation_growth"] == pytest.approx(c["floquet_growth"], rel=0.2)

@@ -1,7 +1,7 @@
 """The analyses behind the reproduction, each computed once per run and kept on disk.
 
 Every analysis is a call of the public API (``solve_modes``, ``static_path``,
-``flutter_sweep``, ``run_section``, ``bifurcation_sweep``) on a shipped case; nothing is
+``flutter_sweep``, ``run_section``, ``lco_continuation``, ``simulate``) on a shipped case; nothing is
 re-implemented here.  Results are memoised in memory and pickled under ``OUT/.cache`` (through
 a temporary file and a rename), so an interrupted run continued with ``--resume`` does not
 repeat a finished sweep.
@@ -187,23 +187,6 @@ class Analyses:
             m: run_section(POLAR, MexicanHat(m, P["amplitude_deg"], tw=P["tw"], t0=P["t0"]), dt=s.section_dt)
             for m in P["means_deg"]}, persist=False)
 
-    # ---- time marching ------------------------------------------------------------------------
-    def limit_cycles(self):
-        from flexwing.studies.bifurcation import bifurcation_sweep
-
-        s = self.settings
-        case = self.case(s.lco_case)
-        n = len(s.lco_speeds) * len(s.lco_directions) - (len(s.lco_directions) - 1 if len(s.lco_speeds) > 1 else 0)
-        done = []
-
-        def step(pt):
-            done.append(pt)
-            self.say(f"run {len(done)}/{n} done ({pt.speed:g} m/s, {pt.direction}: {pt.lco.state})")
-
-        return self.cached("lco", lambda: bifurcation_sweep(
-            case, list(s.lco_speeds), t_end=s.lco_t_end, dt=s.lco_dt, perturbation=s.lco_perturbation,
-            start_perturbation=s.lco_start_perturbation, directions=s.lco_directions, progress=step))
-
     # ---- limit cycles by continuation ---------------------------------------------------------
     def limit_cycle_branch(self):
         """The branch of limit cycles of the post-flutter wing from its Hopf point (lco_continuation)."""
@@ -239,3 +222,79 @@ class Analyses:
             return out
 
         return self.cached("lco-branch-orbits", compute)
+
+    def marching_checks(self):
+        """Time-marching checks of the branch (:func:`marching_checks`), computed once per run."""
+        return self.cached("lco-checks", lambda: marching_checks(self, self.limit_cycle_branch()))
+
+
+# ---- time-marching checks of the branch -----------------------------------------------------------
+def _envelope(h, period: float):
+    """(t, tip twist amplitude (deg)) per period of a history: half the range over each period."""
+    t, tw = np.asarray(h.t), np.asarray(h.tip_twist_deg)
+    if t.size < 3:
+        return np.zeros(0), np.zeros(0)
+    n = max(2, int(round(period / (t[1] - t[0]))))
+    ks = range(0, t.size - n + 1, n)
+    return (np.array([t[k] + 0.5 * period for k in ks]), np.array([0.5 * np.ptp(tw[k:k + n]) for k in ks]))
+
+
+def _check(kind, speed, start, h, orbit, period, t_end, dt, expect):
+    """One row of the checks: the run's amplitude over its first and last three periods, its
+    limit-cycle measure over the second half, and the orbit it is measured against."""
+    te, env = _envelope(h, period)
+    first = float(np.max(env[:3])) if env.size else None
+    last = float(np.max(env[-3:])) if env.size >= 3 else None
+    lc = h.limit_cycle(window=0.5) if h.t.size > 10 else None
+    return {"check": kind, "speed_m_s": float(speed), "start": start, "t_end_s": float(t_end), "dt_s": float(dt),
+            "reached_t_s": float(h.t[-1]) if h.t.size else 0.0, "converged": bool(h.converged),
+            "message": "" if h.converged else str(h.message),
+            "orbit_amplitude_twist_deg": float(orbit.amplitude_twist_deg), "orbit_frequency_hz": float(orbit.frequency_hz),
+            "orbit_stable": bool(orbit.stable), "orbit_floquet_max": float(orbit.floquet_max),
+            "first_amplitude_twist_deg": first, "last_amplitude_twist_deg": last,
+            "marching_amplitude_twist_deg": None if lc is None else float(lc.amplitude_twist_deg),
+            "marching_frequency_hz": None if lc is None else float(lc.frequency_hz), "expect": expect,
+            "envelope_t": te, "envelope_twist_deg": env}
+
+
+def marching_checks(A: Analyses, res) -> list[dict]:
+    """Time marching of the full model (``simulate``, step ``lco_dt``) as a check of the branch
+    ``res``: started on the stable cycle at each of ``lco_speeds`` (``orbit_at``: the cycle must
+    stay), from the static equilibrium plus ``lco_start_perturbation`` at ``lco_start_speed`` (the
+    motion must move onto the stable cycle), and from just inside and just outside the unstable
+    orbit nearest ``lco_threshold_speed`` (``lco_threshold_scales``: inside the motion moves
+    away inwards, outside outwards).  One dict per run (:func:`_check`)."""
+    from dataclasses import replace
+
+    from flexwing.analysis.periodic import march_orbit
+    from flexwing.analysis.transient import simulate
+
+    s = A.settings
+    out = []
+    on = A.orbits_at(sorted(set(s.lco_speeds) | {s.lco_start_speed}))
+    for U in s.lco_speeds:
+        o = on.get(float(U))
+        if o is None:
+            continue
+        A.say(f"marching on the stable cycle at {U:g} m/s")
+        r = replace(res, orbits=tuple(res.orbits) + (o,))
+        h = march_orbit(r, len(r.orbits) - 1, t_end=s.lco_t_end, dt=s.lco_dt)
+        out.append(_check("on the stable cycle", U, "on the cycle (orbit_at)", h, o, o.period, s.lco_t_end, s.lco_dt,
+                          "stays"))
+    o = on.get(float(s.lco_start_speed))
+    if o is not None:
+        A.say(f"marching from the static equilibrium at {s.lco_start_speed:g} m/s")
+        h = simulate(A.case(s.lco_case), speed=o.speed, t_end=s.lco_start_t_end, dt=s.lco_dt,
+                     perturbation=s.lco_start_perturbation)
+        out.append(_check("from the equilibrium", o.speed, f"static equilibrium + {s.lco_start_perturbation}", h, o,
+                          o.period, s.lco_start_t_end, s.lco_dt, "towards the stable cycle"))
+    unstable = [i for i, o in enumerate(res.orbits) if not o.stable]
+    if unstable:
+        i = min(unstable, key=lambda i: abs(res.orbits[i].speed - s.lco_threshold_speed))
+        o = res.orbits[i]
+        for scale, where, expect in zip(s.lco_threshold_scales, ("inside", "outside"), ("away inwards", "away outwards")):
+            A.say(f"marching from {abs(1 - scale):.0%} {where} the unstable cycle at {o.speed:.4g} m/s")
+            h = march_orbit(res, i, t_end=s.lco_threshold_t_end, dt=s.lco_dt, scale=scale)
+            out.append(_check(f"{where} the unstable cycle", o.speed, f"{where} the cycle: deviation x {scale:g}", h, o,
+                              o.period, s.lco_threshold_t_end, s.lco_dt, expect))
+    return out

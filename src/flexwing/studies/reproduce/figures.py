@@ -400,75 +400,27 @@ def fig_vg(results: dict):
     return fig
 
 
-def fig_lco(bif, flutter: dict, nl_result=None, *, paper_line: bool = True, wing: str = "NACA 6315, tip store"):
-    """Amplitudes at the end of each run (a, b) and the envelope growth rate (c), the latter beside
-    the real part of the nonlinear approach's flutter-branch eigenvalue.  ``paper_line`` draws the
-    paper's nonlinear flutter speed (only meaningful for the paper's own configuration)."""
-    fig = _fig(15.0, 4.8)
-    axs = fig.subplots(1, 3)
-    marks = {"limit-cycle": "o", "growing": "^", "decaying": "v", "steady": "s", "irregular": "D", "too-short": "x"}
+def fig_lco_branch(res, checks):
+    """(a) The branch of limit cycles (stable solid, unstable dashed, the fold) with the amplitudes
+    the time-marching checks end at; (b) the tip twist amplitude per period of each check against
+    time, the cycle it is measured against dashed."""
+    import matplotlib.pyplot as plt
 
-    def lines(ax):
-        for ap, col in (("linear", "tab:blue"), ("nonlinear", "tab:red")):
-            v = flutter.get(ap)
-            if v is not None:
-                ax.axvline(v, color=col, lw=1.0, label=f"flexwing flutter, {ap}: {v:.1f} m/s")
-        if paper_line:
-            pub = paper.FLUTTER_SPEED["nonlinear"].value
-            ax.axvline(pub, **GREY, label=f"paper flutter, nonlinear: {pub:g} m/s")
+    from flexwing.plot.bifurcation import plot_branch
 
-    for ax, key, scale, ylab, letter in ((axs[0], "amplitude_twist_deg", 1.0, "tip twist amplitude (deg)", "a"),
-                                         (axs[1], "amplitude_flap", 1e3, "tip flap amplitude (mm)", "b")):
-        for pts, ls, col, lab in ((bif.up, "-", "tab:purple", "speed increasing"),
-                                  (bif.down, "--", "tab:orange", "speed decreasing")):
-            if not pts:
-                continue
-            U = np.array([p.speed for p in pts])
-            a = np.array([getattr(p.lco, key) * scale for p in pts], float)
-            ax.plot(U, a, ls, color=col, lw=1.2, label=lab)
-            for p, u, v in zip(pts, U, a):
-                ax.plot([u], [v], marks.get(p.lco.state, "o"), color=col, ms=7 if p.converged else 10,
-                        mfc=col if p.converged else "none")
-        lines(ax)
-        ax.set_xlabel("airspeed U (m/s)")
-        ax.set_ylabel(ylab)
-        ax.set_ylim(bottom=0.0)
-        ax.grid(True, alpha=0.3)
-        _panel(ax, letter, "amplitude at the end of the run")
-    from matplotlib.lines import Line2D
-
-    seen = sorted({p.lco.state for p in bif.points}, key=list(marks).index)
-    handles = [Line2D([], [], ls="", marker=marks[s], color="0.3", label=f"end state: {s}") for s in seen]
-    if any(not p.converged for p in bif.points):
-        handles.append(Line2D([], [], ls="", marker="o", mfc="none", color="0.3", ms=10, label="run stopped (no convergence)"))
-    h0, _ = axs[0].get_legend_handles_labels()
-    axs[0].legend(handles=h0 + handles, fontsize=7, frameon=False, loc="lower left")
-    ax = axs[2]
-    for pts, col, lab in ((bif.up, "tab:purple", "time marching, speed increasing"),
-                          (bif.down, "tab:orange", "time marching, speed decreasing")):
-        if pts:
-            ax.plot([p.speed for p in pts], [p.lco.growth_rate for p in pts], "o", color=col, ms=6, label=lab)
-    if nl_result is not None:
-        j = branch_index(nl_result, "twist", 1)
-        if j is not None:
-            ax.plot(nl_result.speeds, nl_result.branches[:, j].real, "-", color="tab:red", lw=1.4,
-                    label="eigenvalue Re s, twist 1, nonlinear approach")
-        lo = min(p.speed for p in bif.points) - 3.0
-        hi = max(p.speed for p in bif.points) + 3.0
-        ax.set_xlim(lo, hi)
-        ys = [p.lco.growth_rate for p in bif.points if np.isfinite(p.lco.growth_rate)]
-        if j is not None:
-            inside = (nl_result.speeds >= lo) & (nl_result.speeds <= hi)
-            ys += list(nl_result.branches[inside, j].real)
-        if ys:
-            pad = 0.15 * max(max(ys) - min(ys), 0.05)
-            ax.set_ylim(min(min(ys), 0.0) - pad, max(max(ys), 0.0) + pad)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("airspeed U (m/s)")
-    ax.set_ylabel("growth rate of the amplitude envelope (1/s)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, frameon=False)
-    _panel(ax, "c", "envelope growth rate over the analysed window")
-    fig.suptitle(f"Post-flutter response (time marching of the full model, Risø dynamic stall, {wing}): "
-                 "not in the paper", fontsize=10)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    pts = [(c["speed_m_s"], c["last_amplitude_twist_deg"]) for c in checks
+           if c["last_amplitude_twist_deg"] is not None and c["converged"]]
+    plot_branch(res, ax=a, marching=pts or None, title="(a) the branch; circles: where each time-marching run ends")
+    for k, c in enumerate(checks):
+        col = f"C{(k + 1) % 10}"
+        if len(c["envelope_t"]):
+            b.plot(c["envelope_t"], c["envelope_twist_deg"], color=col, linewidth=1.3,
+                   label=f"{c['check']}, {c['speed_m_s']:.4g} m/s" + ("" if c["converged"] else " (runs away)"))
+        b.axhline(c["orbit_amplitude_twist_deg"], color=col, linestyle="--", linewidth=0.8)
+    b.set_xlabel("time (s)")
+    b.set_ylabel("tip twist amplitude per period (deg)")
+    b.set_title("(b) the time-marching checks (dashed: the cycle by continuation)", fontsize="medium")
+    b.grid(True, alpha=0.3)
+    b.legend(fontsize="small", loc="best")
     return fig

@@ -381,74 +381,79 @@ def fig10(ctx):
                                           "displacement of the flutter eigenvector (magnitude rad/m, phase).")
 
 
-def lco(ctx):
-    A = ctx.analyses
-    s = A.settings
-    bif = A.limit_cycles()
-    role = s.lco_case
-    title = A.case(role).title or role
-    flutter = {ap: A.flutter(ap, role=role).flutter_speed for ap in ("linear", "nonlinear")}
-    sweep = " then ".join({"up": "up", "down": "down"}[d] for d in s.lco_directions)
-    ctx.figure(F.fig_lco(bif, flutter, A.flutter("nonlinear", role=role), paper_line=role == FLUTTER_CASE,
-                         wing=title),
-               "lco_bifurcation",
-               f"Post-flutter response of the {title} (the paper announces limit cycles for later work and shows "
-               "none; the seed's NACA 6315 configuration does not flutter about its nonlinear equilibrium in the "
-               "range, this wing's twist mode does): tip twist and flap amplitude at the end of time-marching runs "
-               f"of the full nonlinear model (Risø dynamic stall), the speed stepped {sweep}, each run "
-               f"{s.lco_t_end:g} s long at a step of {s.lco_dt:g} s; the first starts from the static equilibrium "
-               f"plus {s.lco_start_perturbation}, each next one from the previous run's final state"
-               + ("" if s.lco_perturbation.endswith("=0") else f" plus {s.lco_perturbation}")
-               + "; marker = the state found over the last 40 % of the run by flexwing.results.limit_cycle (a limit "
-               "cycle when the amplitude changes by less than 2 % across that window). (c) compares the "
-               "envelope's growth rate with the real part of the nonlinear approach's twist eigenvalue. "
-               "docs/time-marching.md has the longer runs: the branch ends near 30.5 m/s, where stall lets the "
-               "twist run away.")
-    nl = flutter["nonlinear"]
-    ctx.note("the nonlinear approach " + (f"flutters at {nl:.2f} m/s" if nl is not None else
-             f"finds no flutter in {s.flutter_speeds[0]:g}–{s.flutter_speeds[-1]:g} m/s")
-             + f" for the {title}")
-    states = sorted({p.lco.state for p in bif.points})
-    if "limit-cycle" not in states:
-        ctx.note("no run settled on a limit cycle within its length: end states " + ", ".join(states)
-                 + "; the amplitudes drawn are those reached, not limit-cycle amplitudes")
+# ---- post-flutter limit cycles: the branch by continuation, checked by time marching -----------
+#: the issue's tolerances of a stable cycle against time marching
+CHECK_AMPLITUDE_PCT = 1.0
+CHECK_FREQUENCY_PCT = 0.5
+
+
+def _mid(c):
+    """The run's amplitude over the three periods about its middle (deg)."""
+    t, a = np.asarray(c["envelope_t"]), np.asarray(c["envelope_twist_deg"])
+    if a.size < 3:
+        return None
+    k = int(np.argmin(np.abs(t - 0.5 * t[-1])))
+    return float(np.max(a[max(0, k - 1):k + 2]))
+
+
+def check_rows(checks) -> list[dict]:
+    """The table of the time-marching checks: each run's amplitudes, frequency, the growth of its
+    deviation from the cycle against the Floquet multiplier's, and the outcome."""
     rows = []
-    for p in bif.points:
-        d = p.lco.as_dict()
-        rows.append({"speed_m_s": p.speed, "direction": p.direction, "state": d["state"], "converged": p.converged,
-                     "amplitude_flap_m": d["amplitude_flap"], "amplitude_twist_deg": d["amplitude_twist_deg"],
-                     "frequency_hz": d["frequency_hz"], "growth_rate_per_s": d["growth_rate"],
-                     "mean_flap_m": d["mean_flap"]})
-        if not p.converged:
-            ctx.note(f"LCO run at {p.speed:g} m/s ({p.direction}) stopped: {p.message}")
-    ctx.result("bifurcation", bif, A.case(role), "the post-flutter limit cycles versus speed")
-    ctx.table("lco_bifurcation", rows, f"Post-flutter runs of the {title}: each {s.lco_t_end:g} s at a step of "
-                                       f"{s.lco_dt:g} s, the first from {s.lco_start_perturbation}, each next one from "
-                                       "the previous run's final state; amplitudes (max − min)/2 and the envelope "
-                                       "growth rate over the last 40 % of the run.")
+    for c in checks:
+        A, T, mu = c["orbit_amplitude_twist_deg"], 1.0 / c["orbit_frequency_hz"], c["orbit_floquet_max"]
+        first, mid, last = c["first_amplitude_twist_deg"], _mid(c), c["last_amplitude_twist_deg"]
+        from_amp, t_from = (mid, 0.5 * c["reached_t_s"]) if c["check"] == "from the equilibrium" else (first, 1.5 * T)
+        dev = None
+        if c["check"] != "on the stable cycle" and from_amp is not None and last is not None and abs(from_amp - A) > 0:
+            dev = (last - A) / (from_amp - A)
+        flo = mu ** ((c["reached_t_s"] - 1.5 * T - t_from) / T) if c["check"] != "on the stable cycle" else None
+        da = pct(c["marching_amplitude_twist_deg"], A)
+        df = pct(c["marching_frequency_hz"], c["orbit_frequency_hz"])
+        if not c["converged"]:
+            outcome = "runs away" if c["expect"] == "away outwards" else f"stopped: {c['message']}"
+        elif c["expect"] == "stays":
+            ok = da is not None and abs(da) <= CHECK_AMPLITUDE_PCT and df is not None and abs(df) <= CHECK_FREQUENCY_PCT
+            outcome = "stays on the cycle" if ok else "leaves the cycle"
+        elif c["expect"] == "towards the stable cycle":
+            outcome = "approaches the cycle" if dev is not None and 0 <= dev < 1 else "does not approach the cycle"
+        else:
+            inwards = last is not None and first is not None and last < first
+            outcome = "moves away inwards" if inwards else "moves away outwards"
+        rows.append({"check": c["check"], "speed_m_s": c["speed_m_s"], "start": c["start"], "t_end_s": c["t_end_s"],
+                     "cycle_amplitude_twist_deg": A, "start_amplitude_twist_deg": first,
+                     "middle_amplitude_twist_deg": mid, "end_amplitude_twist_deg": last,
+                     "marching_amplitude_twist_deg": c["marching_amplitude_twist_deg"], "diff_amplitude_pct": da,
+                     "cycle_frequency_hz": c["orbit_frequency_hz"], "marching_frequency_hz": c["marching_frequency_hz"],
+                     "diff_frequency_pct": df, "floquet_max": mu, "deviation_growth": dev, "floquet_growth": flo,
+                     "outcome": outcome})
+    return rows
 
 
-# ---- limit cycles by continuation -------------------------------------------------------------
 def lco_branch(ctx):
-    from flexwing.plot.bifurcation import plot_branch
-
     A = ctx.analyses
     s = A.settings
     role = s.lco_case
     title = A.case(role).title or role
     res = A.limit_cycle_branch()
-    bif = A.limit_cycles()  # the time-marching runs of the piece before
+    checks = A.marching_checks()
     h, folds = res.hopf, res.folds
     nl = A.flutter("nonlinear", role=role)
-    ax = plot_branch(res, marching=bif)
-    ctx.figure(ax.figure, "lco_branch",
-               f"The branch of limit cycles of the {title} (the sub-critical behaviour near the flutter boundary "
-               "that the paper announces): periodic orbits of the full nonlinear model (Risø dynamic stall) followed "
-               f"by pseudo-arclength continuation from the Hopf point, {res.steps_per_period} time steps per period, "
-               "each orbit's stability from its Floquet multipliers: stable solid, unstable dashed, the fold "
-               "(cyclic saddle-node) marked; the circles are the time-marching runs of the piece before. Between "
-               "the stable and the unstable cycle a disturbance dies back onto the stable one; beyond the unstable "
-               "one it grows; above the fold there is no cycle near the equilibrium. docs/limit-cycles.md.")
+    ctx.figure(F.fig_lco_branch(res, checks), "lco_branch",
+               f"Post-flutter limit cycles of the {title} (the sub-critical behaviour near the flutter boundary that "
+               "the paper announces; the seed's NACA 6315 configuration does not flutter about its nonlinear "
+               "equilibrium in the range, this wing's twist mode does): (a) periodic orbits of the full nonlinear "
+               "model (Risø dynamic stall) followed by pseudo-arclength continuation from the Hopf point, "
+               f"{res.steps_per_period} time steps per period, each orbit's stability from its Floquet multipliers: "
+               "stable solid, unstable dashed, the fold (cyclic saddle-node) marked; the circles are where the "
+               "time-marching checks end. (b) The checks, tip twist amplitude per period: started on the stable "
+               f"cycle ({s.lco_t_end:g} s), from the static equilibrium plus {s.lco_start_perturbation} "
+               f"({s.lco_start_t_end:g} s) and from just inside and just outside an unstable cycle "
+               f"({s.lco_threshold_t_end:g} s), every run at a step of {s.lco_dt:g} s. Between the stable and the "
+               "unstable cycle a disturbance dies back onto the stable one; beyond the unstable one it grows; above "
+               "the fold there is no cycle near the equilibrium. docs/limit-cycles.md.")
+    ctx.note("the nonlinear approach " + (f"flutters at {nl.flutter_speed:.2f} m/s" if nl.flutter_speed is not None
+             else f"finds no flutter in {s.flutter_speeds[0]:g}–{s.flutter_speeds[-1]:g} m/s") + f" for the {title}")
     rows = [{"quantity": "Hopf point (continuation)", "unit": "m/s", "value": h.speed,
              "frequency_hz": h.frequency_hz, "amplitude_twist_deg": 0.0, "note": h.kind},
             {"quantity": "flutter speed, nonlinear approach", "unit": "m/s", "value": _f(nl.flutter_speed),
@@ -470,22 +475,19 @@ def lco_branch(ctx):
               "Every orbit of the branch in the order followed: amplitudes (max − min)/2 at the tip, frequency 1/T, "
               "the largest non-trivial Floquet multiplier modulus (stable below 1) and the least Risø separation "
               "point f'' over the strips and the cycle (1: attached).")
-    on = A.orbits_at(sorted({p.speed for p in bif.points}))
-    cmp = []
-    for p in bif.points:
-        o = on.get(float(p.speed))
-        a, f = p.lco.amplitude_twist_deg, p.lco.frequency_hz
-        cmp.append({"speed_m_s": p.speed, "marching_state": p.lco.state, "marching_amplitude_twist_deg": _f(a),
-                    "continuation_amplitude_twist_deg": None if o is None else o.amplitude_twist_deg,
-                    "diff_amplitude_pct": None if o is None else pct(_f(a), o.amplitude_twist_deg),
-                    "marching_frequency_hz": _f(f), "continuation_frequency_hz": None if o is None else o.frequency_hz,
-                    "diff_frequency_pct": None if o is None else pct(_f(f), o.frequency_hz),
-                    "continuation_floquet_max": None if o is None else o.floquet_max})
-    ctx.table("lco_branch_vs_marching", cmp,
-              f"The stable cycle of the branch at the speeds of the time-marching runs (orbit_at) against the "
-              f"state those runs reached ({s.lco_t_end:g} s each, docs/time-marching.md has 40 s runs); Δ = "
-              "(marching − continuation)/continuation. A run that is still growing or decaying has not reached "
-              "its cycle.")
+    rows = check_rows(checks)
+    for r in rows:
+        if r["outcome"] in ("leaves the cycle", "does not approach the cycle") or r["outcome"].startswith("stopped"):
+            ctx.note(f"time-marching check '{r['check']}' at {r['speed_m_s']:.4g} m/s: {r['outcome']}")
+    ctx.table("lco_branch_vs_marching", rows,
+              f"Time marching of the full model (step {s.lco_dt:g} s) against the branch: amplitudes of the tip "
+              "twist over the first, the middle and the last three periods of each run, and over its second half "
+              "with its frequency (flexwing.results.limit_cycle), against the cycle by continuation (orbit_at at "
+              f"the speed); Δ = (marching − continuation)/continuation, a stable cycle within "
+              f"{CHECK_AMPLITUDE_PCT:g} % and {CHECK_FREQUENCY_PCT:g} %. deviation_growth: the run's distance "
+              "from the cycle's amplitude at its end over that at its start (from the equilibrium: at its middle); "
+              "floquet_growth: floquet_max to the power of the periods between (the linear prediction: below 1 "
+              "the cycle attracts, above 1 it repels).")
     ctx.result("lco_branch", res, A.case(role), "the branch of limit cycles by continuation")
 
 
@@ -546,8 +548,8 @@ PIECES = (
     Piece("fig09abc", "Fig. 9a-c: root loci and growth rates", fig09abc),
     Piece("fig09d", "Fig. 9d: incremental flutter speed versus U0", fig09d),
     Piece("fig10", "Fig. 10: static shape and flutter mode", fig10),
-    Piece("lco", "Post-flutter limit cycles", lco),
+    Piece("lco_branch", "Post-flutter limit cycles: the branch by continuation, checked by time marching",
+          lco_branch),
     Piece("pazy", "The Pazy wing: strip theory, tip loss and the lifting line against the tests", _pazy),
-    Piece("lco_branch", "Limit cycles by continuation: stable and unstable branches, the fold", lco_branch),
     Piece("summary", "The paper's numbers beside flexwing's", summary, always=True),
 )

@@ -31,15 +31,19 @@ class Settings:
     section_cycles: int  # harmonic pitch cycles (Fig. 4)
     section_steps_per_cycle: int
     section_dt: float  # s, Mexican hat time step (Fig. 5)
-    lco_case: str  # role (reproduce.analyses.CASE_NAMES) of the wing of the post-flutter runs
-    lco_speeds: tuple[float, ...]  # m/s, bifurcation sweep (post-flutter limit cycles)
-    lco_directions: tuple[str, ...]  # "up", "down" or both, in order
-    lco_t_end: float  # s per speed
-    lco_dt: float  # s
-    lco_perturbation: str  # added to the start of every run (flexwing.analysis.excitation.Perturbation)
-    lco_start_perturbation: str  # instead, for a run from the static equilibrium (the first)
+    lco_case: str  # role (reproduce.analyses.CASE_NAMES) of the wing of the post-flutter limit cycles
     branch_speeds: tuple[float, float]  # m/s, range of the Hopf search and of the limit-cycle branch
     branch_orbits: int  # orbits of the branch by continuation, at most
+    # time-marching checks of the branch (all at the step lco_dt):
+    lco_speeds: tuple[float, ...]  # m/s, runs started on the stable cycle (orbit_at) ...
+    lco_t_end: float  # s, ... and their length
+    lco_dt: float  # s
+    lco_start_speed: float  # m/s, a run from the static equilibrium plus lco_start_perturbation ...
+    lco_start_perturbation: str  # (flexwing.analysis.excitation.Perturbation)
+    lco_start_t_end: float  # s, ... and its length
+    lco_threshold_speed: float  # m/s, runs from just inside and outside the unstable orbit nearest this speed ...
+    lco_threshold_scales: tuple[float, float]  # deviation from the equilibrium x scale (inside, outside)
+    lco_threshold_t_end: float  # s, ... and their length
 
     def fingerprint(self, extra: dict | None = None) -> str:
         doc = {"settings": asdict(self), **(extra or {})}
@@ -60,14 +64,17 @@ FULL = Settings(
     section_steps_per_cycle=360,
     section_dt=0.05,
     lco_case="naca0012",
-    lco_speeds=(30.0, 30.2, 30.4),
-    lco_directions=("down",),
-    lco_t_end=16.0,
-    lco_dt=1e-3,
-    lco_perturbation="tip-twist-deg=0",
-    lco_start_perturbation="tip-twist-deg=10",
     branch_speeds=(28.0, 31.0),
     branch_orbits=20,
+    lco_speeds=(30.0, 30.2, 30.4),
+    lco_t_end=1.0,
+    lco_dt=1e-3,
+    lco_start_speed=30.2,
+    lco_start_perturbation="tip-twist-deg=30",
+    lco_start_t_end=4.0,
+    lco_threshold_speed=28.8,
+    lco_threshold_scales=(0.97, 1.03),
+    lco_threshold_t_end=1.5,
 )
 
 QUICK = Settings(
@@ -84,14 +91,17 @@ QUICK = Settings(
     section_steps_per_cycle=120,
     section_dt=0.2,
     lco_case="naca0012",
-    lco_speeds=(30.4,),
-    lco_directions=("down",),
-    lco_t_end=2.0,
-    lco_dt=2e-3,
-    lco_perturbation="tip-twist-deg=0",
-    lco_start_perturbation="tip-twist-deg=10",
     branch_speeds=(28.0, 31.0),
-    branch_orbits=9,
+    branch_orbits=11,
+    lco_speeds=(30.2,),
+    lco_t_end=0.5,
+    lco_dt=1e-3,
+    lco_start_speed=30.2,
+    lco_start_perturbation="tip-twist-deg=30",
+    lco_start_t_end=0.5,
+    lco_threshold_speed=28.8,
+    lco_threshold_scales=(0.97, 1.03),
+    lco_threshold_t_end=0.6,
 )
 
 
@@ -100,12 +110,13 @@ def settings_for(quick: bool) -> Settings:
 
 
 #: seconds each piece takes on an idle 2-core machine (measured; only for the time-left estimate
-#: of the progress lines, never part of a result)
+#: of the progress lines, never part of a result; lco_branch: its CPU time on one thread, measured beside
+#: other jobs, which is its wall time on an idle machine)
 TYPICAL_S = {
     False: {"table1": 1.6, "fig03": 1.3, "fig04": 1.9, "fig05": 1.5, "fig06": 2.4, "fig07ab": 1.3, "fig07d": 0.6,
-            "fig08": 0.9, "flutter": 4.8, "fig07c": 0.4, "fig09abc": 0.9, "fig09d": 6.6, "fig10": 1.6, "lco": 206.0,
-            "pazy": 25.0, "lco_branch": 45.0, "summary": 0.0},
+            "fig08": 0.9, "flutter": 4.8, "fig07c": 0.4, "fig09abc": 0.9, "fig09d": 6.6, "fig10": 1.6, "lco_branch": 68.0,
+            "pazy": 25.0, "summary": 0.0},
     True: {"table1": 1.4, "fig03": 1.2, "fig04": 2.3, "fig05": 1.3, "fig06": 1.6, "fig07ab": 0.7, "fig07d": 0.5,
-           "fig08": 1.2, "flutter": 1.6, "fig07c": 0.4, "fig09abc": 1.4, "fig09d": 0.4, "fig10": 1.2, "lco": 7.3,
-           "pazy": 8.0, "lco_branch": 5.0, "summary": 0.0},
+           "fig08": 1.2, "flutter": 1.6, "fig07c": 0.4, "fig09abc": 1.4, "fig09d": 0.4, "fig10": 1.2, "lco_branch": 10.6,
+           "pazy": 8.0, "summary": 0.0},
 }

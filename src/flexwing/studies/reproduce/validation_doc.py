@@ -38,11 +38,6 @@ SECTIONS = (
      "The paper: the nonlinear model is stiffer, by about 17 % at 35 m/s. Here (linear − nonlinear)/nonlinear. "
      "The lift is a follower load, which hardens little at this deflection (0.22 of the span), and the drag of "
      "the bent wing twists it nose up; docs/theory.md §10 gives the numbers and the sensitivities."),
-    ("lco_bifurcation", "Post-flutter limit cycles",
-     "Not in the paper (announced for later work). Time marching of the full model (Risø dynamic stall) of the "
-     "Tang & Dowell wing with tip store and NACA 0012 (`tang_dowell_naca0012`, flutter 29.26 m/s about the "
-     "nonlinear equilibrium), each run from the previous run's final state; the longer runs and the end of the "
-     "branch near 30.5 m/s are in docs/time-marching.md."),
     ("pazy_frequencies", "The Pazy wing: natural frequencies",
      "Not in the seed paper: the benchmark of the AePW3 large-deflection group (shipped case `pazy`, UM/NAST's "
      "beam model with skin). docs/three-dimensional-aerodynamics.md discusses these three tables."),
@@ -53,15 +48,21 @@ SECTIONS = (
     ("pazy_flutter", "The Pazy wing: the hump mode's onset and offset",
      "About the nonlinear equilibria, as the speed rises. Test at 5°: Drachinsky et al. 2022, speed raised; UM/NAST: "
      "tip loss. Strip theory has no hump: its entries are its first crossing, a flap-dominated mode."),
-    ("lco_branch_points", "Limit cycles by continuation: the Hopf point and the fold",
-     "The sub-critical behaviour near the flutter boundary that the paper announces, on the same wing: the branch "
-     "of periodic orbits of the full model followed from its Hopf point by continuation, each orbit's stability "
-     "from its Floquet multipliers (docs/limit-cycles.md). The Hopf point is the flutter speed of the nonlinear "
-     "approach; the stable cycles grow from it up to the fold, where the branch turns back as unstable cycles, "
-     "the threshold beyond which a disturbance grows."),
-    ("lco_branch_vs_marching", "Limit cycles by continuation against time marching",
-     "The stable cycle of the branch at the speeds of the time-marching runs above. A run still growing or "
-     "decaying at its end has not reached its cycle (docs/limit-cycles.md compares with 40 s runs: within 0.3 %)."),
+    ("lco_branch_points", "Post-flutter limit cycles by continuation: the Hopf point and the fold",
+     "Not in the paper (announced for later work): the sub-critical behaviour near the flutter boundary, on the "
+     "Tang & Dowell wing with tip store and NACA 0012 (`tang_dowell_naca0012`, Risø dynamic stall), whose twist "
+     "mode flutters about its nonlinear equilibrium. The branch of periodic orbits of the full model followed "
+     "from its Hopf point by continuation, each orbit's stability from its Floquet multipliers "
+     "(docs/limit-cycles.md). The Hopf point is the flutter speed of the nonlinear approach; the stable cycles "
+     "grow from it up to the fold, where the branch turns back as unstable cycles, the threshold beyond which a "
+     "disturbance grows."),
+    ("lco_branch_vs_marching", "Post-flutter limit cycles: time marching as a check of the branch",
+     "Time marching of the full model started on the stable cycle (it must stay: amplitude within 1 %, frequency "
+     "within 0.5 %), from the static equilibrium plus a tip twist (it moves onto the stable cycle, at the rate of "
+     "the cycle's Floquet multiplier), and from 3 % inside and outside an unstable cycle below the flutter speed "
+     "(the motion leaves it inwards, towards the equilibrium, and outwards, at the rate of its multiplier): the "
+     "hysteresis, a disturbance larger than that cycle grows although the equilibrium is stable. "
+     "docs/limit-cycles.md compares the stable cycles with 40 s runs: within 0.3 %."),
 )
 MARK = "<!-- flexwing-validation"
 BEGIN_DATA = "## Data"
