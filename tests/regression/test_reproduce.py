@@ -275,8 +275,10 @@ def test_post_flutter_piece_is_the_branch_checked_by_time_marching(run):
     checks = {r["check"]: r for r in _table(out, "lco_branch_vs_marching")}
     assert set(checks) == {"on the stable cycle", "from the equilibrium", "inside the unstable cycle",
                            "outside the unstable cycle"}
-    stable = sorted((r for r in branch if r["stable"] in (True, "True")), key=lambda r: r["speed_m_s"])
-    unstable = [r for r in branch if r["stable"] in (False, "False")]
+    is_stable = lambda r: str(r["stable"]).lower() == "true"
+    stable = sorted((r for r in branch if is_stable(r)), key=lambda r: r["speed_m_s"])
+    unstable = [r for r in branch if not is_stable(r)]
+    assert stable and unstable
     on = checks["on the stable cycle"]
     assert on["speed_m_s"] == QUICK.lco_speeds[0] and on["t_end_s"] == QUICK.lco_t_end
     a = np.interp(on["speed_m_s"], [r["speed_m_s"] for r in stable], [r["amplitude_twist_deg"] for r in stable])

@@ -102,18 +102,18 @@ def test_reproduce_progress_gives_elapsed_time_and_an_estimate():
         show(ProgressEvent(1, n, "table1", "Table 1", "start"))
         clock.t += 0.2
         show(ProgressEvent(1, n, "table1", "Table 1", "done", 0.2))
-        show(ProgressEvent(14, n, "lco", "Post-flutter limit cycles", "start"))
+        show(ProgressEvent(14, n, "lco_branch", "Post-flutter limit cycles", "start"))
         for k in range(1, 4):
-            clock.t += 60.0
-            show(ProgressEvent(14, n, "lco", "Post-flutter limit cycles", "update", 60.0 * k, f"run {k}/3 done"))
+            clock.t += 20.0
+            show(ProgressEvent(14, n, "lco_branch", "Post-flutter limit cycles", "update", 20.0 * k, f"orbit {k}"))
     lines = stream.getvalue().splitlines()
     assert lines[0] == f"flexwing reproduce: [1/{n}] Table 1: started"
     assert lines[1].startswith(f"flexwing reproduce: [1/{n}] Table 1: done (0.2 s); 0.2 s in all, about ")
-    assert lines[2] == f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: started (typically 3 min 26 s)"
+    assert lines[2] == f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: started (typically 1 min 08 s)"
     # Table 1 took 0.2 s against its typical 1.6 s: the pace (0.2 + 20)/(1.6 + 20) scales the limit
-    # cycles' typical 206 s to 193 s, 133 s of them left after the first minute
-    assert lines[3] == (f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: run 1/3 done, 1 min 00 s so far, "
-                        "about 2 min 13 s left in it")
+    # cycles' typical 68 s to 63.6 s, 43.6 s of them left after the first 20 s
+    assert lines[3] == (f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: orbit 1, 20 s so far, "
+                        "about 44 s left in it")
     assert len(lines) == 6
 
 

@@ -3,8 +3,9 @@
 Runs every piece on the shipped cases (Table 1, Figs. 3-10, the flutter speeds of the four
 approaches, post-flutter limit cycles), writes figures (PNG, SVG), tables (CSV), the main results
 as result files (NAME.nc, for flexwing plot) and one self-contained report.html into DIR, and
-prints where the report is.  The full run takes about four minutes on an idle 2-core machine,
-most of it in the post-flutter time marching; --quick about twenty seconds.  Progress goes to
+prints where the report is.  The full run takes about two minutes on an idle 2-core machine,
+half of it in the post-flutter limit cycles (their branch by continuation, checked by time
+marching); --quick about half a minute.  Progress goes to
 stderr (a line per piece, with the time taken and an estimate of the time left) and to
 DIR/flexwing.log.
 """

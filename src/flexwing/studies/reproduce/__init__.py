@@ -1,15 +1,15 @@
 """Reproduce the tables and figures of the seed paper on the shipped cases.
 
 A. Arena, W. Lacarbonara, P. Marzocca, AIAA 2011-1916: Table 1, Figs. 3-10, the flutter speeds
-of the four approaches, and a post-flutter limit-cycle diagram the paper announces but does not
-show.  ``reproduce(out_dir)`` writes into ``out_dir``::
+of the four approaches, and the post-flutter limit cycles the paper announces but does not
+show (their branch by continuation, checked by time marching).  ``reproduce(out_dir)`` writes into ``out_dir``::
 
     report.html             self-contained: figures embedded, the paper's numbers beside ours
     validation.md           the comparison tables as Markdown (docs/validation.md is one of these)
     NAME.nc, .csv, ...      the main results as result files (flexwing.io.results), for
                             ``flexwing plot``, xarray and ParaView: static (Fig. 8 at 30 m/s),
                             static_path (Fig. 7a-b), modes (Table 1 with the store), flutter
-                            (linear approach) and bifurcation (the limit cycles)
+                            (linear approach) and lco_branch (the limit cycles)
     figures/NAME.png|.svg   every figure
     tables/NAME.csv         every table (full precision; no dates or times in them)
     cases/NAME.toml         the case files used
