@@ -109,11 +109,11 @@ def test_reproduce_progress_gives_elapsed_time_and_an_estimate():
     lines = stream.getvalue().splitlines()
     assert lines[0] == f"flexwing reproduce: [1/{n}] Table 1: started"
     assert lines[1].startswith(f"flexwing reproduce: [1/{n}] Table 1: done (0.2 s); 0.2 s in all, about ")
-    assert lines[2] == f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: started (typically 1 min 08 s)"
+    assert lines[2] == f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: started (typically 1 min 03 s)"
     # Table 1 took 0.2 s against its typical 1.6 s: the pace (0.2 + 20)/(1.6 + 20) scales the limit
-    # cycles' typical 68 s to 63.6 s, 43.6 s of them left after the first 20 s
+    # cycles' typical 63 s to 58.9 s, 38.9 s of them left after the first 20 s
     assert lines[3] == (f"flexwing reproduce: [14/{n}] Post-flutter limit cycles: orbit 1, 20 s so far, "
-                        "about 44 s left in it")
+                        "about 39 s left in it")
     assert len(lines) == 6
 
 

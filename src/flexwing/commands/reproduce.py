@@ -5,7 +5,7 @@ approaches, post-flutter limit cycles), writes figures (PNG, SVG), tables (CSV),
 as result files (NAME.nc, for flexwing plot) and one self-contained report.html into DIR, and
 prints where the report is.  The full run takes about two minutes on an idle 2-core machine,
 half of it in the post-flutter limit cycles (their branch by continuation, checked by time
-marching); --quick about half a minute.  Progress goes to
+marching); --quick about 40 seconds.  Progress goes to
 stderr (a line per piece, with the time taken and an estimate of the time left) and to
 DIR/flexwing.log.
 """

@@ -110,13 +110,12 @@ def settings_for(quick: bool) -> Settings:
 
 
 #: seconds each piece takes on an idle 2-core machine (measured; only for the time-left estimate
-#: of the progress lines, never part of a result; lco_branch: its CPU time on one thread, measured beside
-#: other jobs, which is its wall time on an idle machine)
+#: of the progress lines, never part of a result)
 TYPICAL_S = {
     False: {"table1": 1.6, "fig03": 1.3, "fig04": 1.9, "fig05": 1.5, "fig06": 2.4, "fig07ab": 1.3, "fig07d": 0.6,
-            "fig08": 0.9, "flutter": 4.8, "fig07c": 0.4, "fig09abc": 0.9, "fig09d": 6.6, "fig10": 1.6, "lco_branch": 68.0,
+            "fig08": 0.9, "flutter": 4.8, "fig07c": 0.4, "fig09abc": 0.9, "fig09d": 6.6, "fig10": 1.6, "lco_branch": 63.0,
             "pazy": 25.0, "summary": 0.0},
     True: {"table1": 1.4, "fig03": 1.2, "fig04": 2.3, "fig05": 1.3, "fig06": 1.6, "fig07ab": 0.7, "fig07d": 0.5,
-           "fig08": 1.2, "flutter": 1.6, "fig07c": 0.4, "fig09abc": 1.4, "fig09d": 0.4, "fig10": 1.2, "lco_branch": 10.6,
+           "fig08": 1.2, "flutter": 1.6, "fig07c": 0.4, "fig09abc": 1.4, "fig09d": 0.4, "fig10": 1.2, "lco_branch": 14.7,
            "pazy": 8.0, "summary": 0.0},
 }
