@@ -85,6 +85,8 @@ WRITTEN = [
     (["lco", "tang_dowell_store"], "--speeds"),
     (["lco", "tang_dowell_store", "--speeds", "20", "--max-orbits", "3"], "--max-orbits"),
     (["lco", "tang_dowell_store", "--continuation", "--speeds", "20"], "--speeds"),
+    (["lco", "tang_dowell_store", "--continuation", "--speeds", "20:20"], "--speeds"),
+    (["lco", "tang_dowell_store", "--speeds", "28:31"], "--speeds"),  # a branch's interval, not the runs' speeds
     (["lco", "tang_dowell_store", "--continuation", "--speeds", "20,20"], "--speeds"),
     (["lco", "tang_dowell_store", "--continuation", "--t-end", "1"], "--t-end"),
     (["lco", "tang_dowell_store", "--continuation", "--perturb", "tip-twist-deg=1"], "--perturb"),

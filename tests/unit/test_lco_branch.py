@@ -143,7 +143,8 @@ def test_the_result_files_give_the_branch_back(branch, tmp_path):
 def test_the_command_line_prints_the_document_and_writes_the_files(tmp_path, capsys):
     from flexwing.cli import main
 
-    argv = ["lco", "tang_dowell_naca0012", "--continuation", "--set", "wing.elements=6", "--speeds", "20,40",
+    # --speeds A:B as the issue writes it (A,B is the same)
+    argv = ["lco", "tang_dowell_naca0012", "--continuation", "--set", "wing.elements=6", "--speeds", "20:40",
             "--max-orbits", "2", "--json", "--out", str(tmp_path)]
     assert main(argv) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -154,3 +155,15 @@ def test_the_command_line_prints_the_document_and_writes_the_files(tmp_path, cap
     pytest.importorskip("matplotlib")
     assert main(["plot", str(tmp_path / "lco_branch.nc"), "--out", str(tmp_path / "again.png")]) == 0
     assert (tmp_path / "again.png").stat().st_size > 1000
+
+
+def test_the_range_of_the_branch_reads_as_a_to_b_or_a_comma_pair():
+    from flexwing.cli import build_parser
+    from flexwing.commands.transient import _continuation_inputs
+
+    def speeds(text):
+        args = build_parser().parse_args(["lco", "tang_dowell_naca0012", "--continuation", "--speeds", text,
+                                          "--first-step-deg", "0.5", "--max-step-deg", "6"])
+        return _continuation_inputs(args)[0]
+
+    assert speeds("28:31") == speeds("28,31") == speeds("31,28") == (28.0, 31.0)

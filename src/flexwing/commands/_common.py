@@ -121,16 +121,22 @@ def add_number(parser, *flags, bounds: Bounds, help: str | None = None, **kwargs
     return parser.add_argument(*flags, type=_NumberType(bounds), help=_with_range(help, bounds.describe()), **kwargs)
 
 
-class _RangeType:
-    """argparse ``type=`` for ``start:stop:count`` or a comma list; returns the numbers as an array."""
+class Interval(np.ndarray):
+    """The two ends ``[a, b]`` of an interval written ``a:b`` (where an option takes one)."""
 
-    def __init__(self, bounds: Bounds, max_count: int, min_count: int):
-        self.bounds, self.max_count, self.min_count = bounds, max_count, min_count
+
+class _RangeType:
+    """argparse ``type=`` for ``start:stop:count`` or a comma list; returns the numbers as an array
+    (with ``interval``, ``a:b`` too, as an :class:`Interval`)."""
+
+    def __init__(self, bounds: Bounds, max_count: int, min_count: int, interval: bool = False):
+        self.bounds, self.max_count, self.min_count, self.interval = bounds, max_count, min_count, interval
         self.__name__ = "range"
 
     def __call__(self, text: str):
         try:
-            return parse_range(text, "", bounds=self.bounds, max_count=self.max_count, min_count=self.min_count)
+            return parse_range(text, "", bounds=self.bounds, max_count=self.max_count, min_count=self.min_count,
+                               interval=self.interval)
         except InputError as exc:
             raise argparse.ArgumentTypeError(f"{exc.message}" + (f" ({exc.hint})" if exc.hint else "")) from None
 
@@ -141,22 +147,26 @@ def range_help(bounds: Bounds, max_count: int = MAX_COUNT, min_count: int = 1) -
 
 
 def add_range(parser, *flags, bounds: Bounds, help: str | None = None, max_count: int = MAX_COUNT,
-              min_count: int = 1, **kwargs):
-    """An option taking a range of numbers within ``bounds`` (an array of floats once parsed)."""
-    return parser.add_argument(*flags, type=_RangeType(bounds, max_count, min_count),
+              min_count: int = 1, interval: bool = False, **kwargs):
+    """An option taking a range of numbers within ``bounds`` (an array of floats once parsed);
+    with ``interval`` it also takes ``a:b``, the two ends of an interval."""
+    return parser.add_argument(*flags, type=_RangeType(bounds, max_count, min_count, interval),
                                help=_with_range(help, range_help(bounds, max_count, min_count)), **kwargs)
 
 
 def parse_range(text: str, key: str, *, minimum: float | None = None, bounds: Bounds | None = None,
-                max_count: int = MAX_COUNT, min_count: int = 1) -> np.ndarray:
+                max_count: int = MAX_COUNT, min_count: int = 1, interval: bool = False) -> np.ndarray:
     """``start:stop:count`` (both ends included) or a comma list, every value within ``bounds``
-    (or ``>= minimum``), at most ``max_count`` values."""
+    (or ``>= minimum``), at most ``max_count`` values; with ``interval`` also ``a:b`` (an
+    :class:`Interval` of its two ends)."""
     if bounds is None:
         bounds = Bounds(minimum)
     hint = "write start:stop:count (both ends included) or a comma list, e.g. 0:40:41"
     try:
-        if ":" in text:
-            parts = text.split(":")
+        parts = text.split(":") if ":" in text else None
+        if parts is not None and interval and len(parts) == 2:
+            vals = np.array([float(parts[0]), float(parts[1])]).view(Interval)
+        elif parts is not None:
             if len(parts) != 3:
                 raise ValueError
             a, b, n = float(parts[0]), float(parts[1]), float(parts[2])

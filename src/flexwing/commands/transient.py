@@ -7,7 +7,7 @@ import math
 
 from flexwing.analysis.model_range import warn_if_outside
 from flexwing.commands._common import (
-    DURATION, MAX_STEPS, SPEED, SPEED_POSITIVE, TIME_STEP, Bounds, add_case_argument, add_number, add_range,
+    DURATION, MAX_STEPS, SPEED, SPEED_POSITIVE, TIME_STEP, Bounds, Interval, add_case_argument, add_number, add_range,
     case_heading, load_case_arg, print_json, print_table, span_text,
 )
 from flexwing.commands._output import check_outputs, save_result
@@ -76,9 +76,9 @@ def register(sub) -> None:
     q = sub.add_parser("lco", help="limit-cycle amplitude versus speed, sweeping up and down (bifurcation diagram), "
                                    "or the branch of limit cycles by continuation (--continuation)")
     add_case_argument(q)
-    add_range(q, "--speeds", bounds=SPEED_POSITIVE, max_count=200,
+    add_range(q, "--speeds", bounds=SPEED_POSITIVE, max_count=200, interval=True,
               help="speeds (m/s) of the runs; with --continuation the range of the Hopf search and of the branch "
-                   "(its least and greatest values, e.g. 28,31; default 5,60)")
+                   "(A:B, or its least and greatest values, e.g. 28:31 or 28,31; default 5:60)")
     add_number(q, "--t-end", bounds=DURATION, default=None, help="simulated time per speed (s), default 3")
     add_number(q, "--dt", bounds=TIME_STEP, default=None, help="time step (s), default 1e-3, at most --t-end")
     q.add_argument("--model", choices=MODELS, help="aerodynamic model; default: the case's")
@@ -330,6 +330,10 @@ def run_lco(args) -> int:
         return run_lco_continuation(args)
     if args.speeds is None:
         raise InputError("--speeds", "the speeds of the runs are needed", hint="e.g. --speeds 28:31:7")
+    if isinstance(args.speeds, Interval):
+        raise InputError("--speeds", "A:B is the range of a branch (with --continuation); the runs need their speeds",
+                         value=list(map(float, args.speeds)), hint="write start:stop:count or a comma list, "
+                                                                   "e.g. --speeds 28:31:7")
     _check_steps(args)
     if args.resume and not args.out:
         raise InputError("--resume", "needs the folder of the interrupted sweep", hint="add --out DIR")
@@ -399,7 +403,7 @@ def _continuation_inputs(args):
         lo, hi = float(min(args.speeds)), float(max(args.speeds))
         if not lo < hi:
             raise InputError("--speeds", "with --continuation, the range of the branch: two different speeds",
-                             value=list(map(float, args.speeds)), hint="e.g. --speeds 28,31")
+                             value=list(map(float, args.speeds)), hint="e.g. --speeds 28:31")
         speeds = (lo, hi)
     if args.max_step_deg < args.first_step_deg:
         raise InputError("--max-step-deg", f"is smaller than --first-step-deg {args.first_step_deg:g}",
