@@ -16,6 +16,21 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", os.environ.get("FLEXWING_BLAS_THRE
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
+
+def pytest_configure(config):
+    """On a fresh checkout the compiled kernels are not in numba's cache yet: compile them once,
+    before any test runs (about 45 s), so that the suite runs the code users run after their first
+    command, instead of the numpy reference beside a background compilation competing for the CPU.
+    ``FLEXWING_KERNELS=numpy`` runs the suite on the reference instead."""
+    import importlib.util
+
+    from flexwing import compiled
+
+    if (compiled.mode() == "auto" and importlib.util.find_spec("numba") is not None
+            and not os.environ.get(compiled.DECIDED) and not os.environ.get("FLEXWING_NO_WARM_UP")
+            and not compiled.warm()):
+        compiled.warm_up()
+
 from factories import tang_dowell  # noqa: E402
 
 
