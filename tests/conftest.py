@@ -22,14 +22,10 @@ def pytest_configure(config):
     before any test runs (about 45 s), so that the suite runs the code users run after their first
     command, instead of the numpy reference beside a background compilation competing for the CPU.
     ``FLEXWING_KERNELS=numpy`` runs the suite on the reference instead."""
-    import importlib.util
-
     from flexwing import compiled
 
-    if (compiled.mode() == "auto" and importlib.util.find_spec("numba") is not None
-            and not os.environ.get(compiled.DECIDED) and not os.environ.get("FLEXWING_NO_WARM_UP")
-            and not compiled.warm()):
-        compiled.warm_up()
+    compiled.compile_now()
+
 
 from factories import tang_dowell  # noqa: E402
 

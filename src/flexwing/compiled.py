@@ -135,6 +135,20 @@ def warm_up() -> None:
     marker.write_text("compiled\n")
 
 
+def compile_now() -> bool:
+    """Under ``auto``, before a long job: if numba is there, its cache is cold and this process has
+    not decided yet, compile the kernels here and now (blocking, about 45 s once after installing)
+    so that the job runs the compiled code rather than the numpy reference beside a background
+    compilation. True if it compiled."""
+    import importlib.util
+
+    if (_enabled is not None or mode() != "auto" or os.environ.get(DECIDED) or os.environ.get("FLEXWING_NO_WARM_UP")
+            or importlib.util.find_spec("numba") is None or warm()):
+        return False
+    warm_up()
+    return True
+
+
 def enabled() -> bool:
     """True if the compiled kernels are in use.
 

@@ -198,3 +198,26 @@ def test_strip_kinematics_in_a_gust_batched():
     for a, b in zip(*_both(run)):
         _close(a, b)
         _close(np.imag(a), np.imag(b), 1e-12)
+
+
+def test_a_long_job_compiles_the_kernels_first_only_when_the_cache_is_cold(monkeypatch):
+    # compile_now: under auto, numba present, nothing decided and a cold cache -> compile (here a stub)
+    from flexwing import compiled
+
+    done = []
+    monkeypatch.setattr(compiled, "warm_up", lambda: done.append(1))
+    monkeypatch.setattr(compiled, "_enabled", None)
+    monkeypatch.delenv(compiled.DECIDED, raising=False)
+    monkeypatch.delenv("FLEXWING_NO_WARM_UP", raising=False)
+    monkeypatch.setenv("FLEXWING_KERNELS", "auto")
+    monkeypatch.setattr(compiled, "warm", lambda: False)
+    assert compiled.compile_now() and done == [1]
+    monkeypatch.setattr(compiled, "warm", lambda: True)  # warm cache: nothing to do
+    assert not compiled.compile_now()
+    monkeypatch.setattr(compiled, "warm", lambda: False)
+    monkeypatch.setenv("FLEXWING_KERNELS", "numpy")  # the reference asked for
+    assert not compiled.compile_now()
+    monkeypatch.setenv("FLEXWING_KERNELS", "auto")
+    monkeypatch.setenv(compiled.DECIDED, "numpy")  # a parent process decided
+    assert not compiled.compile_now()
+    assert done == [1]

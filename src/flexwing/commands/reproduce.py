@@ -130,6 +130,7 @@ def run_reproduce(args) -> int:
 
     out = check_out_dir(args.out)
     progress = Progress("reproduce", enabled=not args.quiet, log=out / LOG_NAME)
+    _compile_first(progress)
     with Display(progress, quick=args.quick) as display:
         rep = reproduce(out, quick=args.quick, resume=args.resume, progress=display)
     print(f"report: {rep.html.resolve()}")
@@ -138,3 +139,15 @@ def run_reproduce(args) -> int:
     for name in rep.failed:
         print(f"  FAILED: {rep.pieces[name]['title']}: {rep.pieces[name].get('message', '')}", file=sys.stderr)
     return 0 if rep.ok else 3
+
+
+def _compile_first(progress: Progress) -> None:
+    """The first run after installing: the kernels compiled into numba's cache before the pieces."""
+    from flexwing import compiled
+
+    if compiled.mode() != "auto" or compiled.warm():
+        return
+    t0 = time.monotonic()
+    progress.say("compiling the kernels into numba's cache, once after installing (about 45 s)")
+    if compiled.compile_now():
+        progress.say(f"kernels compiled in {duration_text(time.monotonic() - t0)}")
