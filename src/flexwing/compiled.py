@@ -87,6 +87,11 @@ def warm() -> bool:
         return False
 
 
+#: the module whose run compiles every kernel into the cache (it drives the analyses, so it lives
+#: above them; this module only starts it, in a process of its own)
+WARM_UP_MODULE = "flexwing.analysis.warm_up"
+
+
 def start_warm_up() -> bool:
     """Start, once, a background process at low priority that compiles the kernels into the cache."""
     import subprocess
@@ -103,7 +108,7 @@ def start_warm_up() -> bool:
             return False  # another process is compiling
         lock.write_text(str(os.getpid()))
         env = {**os.environ, "FLEXWING_KERNELS": "numba", "FLEXWING_NO_WARM_UP": "1"}
-        subprocess.Popen([sys.executable, "-m", "flexwing.compiled", "--warm-up"], env=env,
+        subprocess.Popen([sys.executable, "-m", WARM_UP_MODULE, "--background"], env=env,
                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                          start_new_session=True)
         return True
@@ -111,42 +116,27 @@ def start_warm_up() -> bool:
         return False
 
 
-def warm_up() -> None:
-    """Compile every kernel for the arguments it meets (real and complex) into the cache: a static
-    path, modes, flutter and a few time steps of a Risø, a Wagner (flat plate) and a steady case."""
-    import numpy as np
-
-    from flexwing.analysis.flutter import flutter_sweep
-    from flexwing.analysis.static import solve_static
-    from flexwing.analysis.transient import simulate
-    from flexwing.io.case_file import load_case, set_case_value
-
-    with use_compiled(True):
-        for name in ("tang_dowell_store", "goland"):
-            case = set_case_value(load_case(name), "wing.elements", 4)
-            U = 20.0 if name != "goland" else 100.0
-            solve_static(case, speed=U)
-            flutter_sweep(case, np.array([U, 1.1 * U]), approach="nonlinear")
-            simulate(case, speed=U, t_end=0.003, dt=1e-3, perturbation="tip-velocity=0.1")
-    marker = _marker()
-    marker.parent.mkdir(parents=True, exist_ok=True)
-    for old in marker.parent.glob("flexwing-kernels-*.ok"):  # of earlier sources
-        old.unlink(missing_ok=True)
-    marker.write_text("compiled\n")
-
-
 def compile_now() -> bool:
     """Under ``auto``, before a long job: if numba is there, its cache is cold and this process has
     not decided yet, compile the kernels here and now (blocking, about 45 s once after installing)
     so that the job runs the compiled code rather than the numpy reference beside a background
-    compilation. True if it compiled."""
+    compilation (in a process of its own, waited for). True if it ran the compilation."""
     import importlib.util
 
     if (_enabled is not None or mode() != "auto" or os.environ.get(DECIDED) or os.environ.get("FLEXWING_NO_WARM_UP")
             or importlib.util.find_spec("numba") is None or warm()):
         return False
-    warm_up()
+    _run_warm_up()
     return True
+
+
+def _run_warm_up() -> None:
+    """Run the warm-up module in a process of its own and wait for it."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "FLEXWING_KERNELS": "numba", "FLEXWING_NO_WARM_UP": "1"}
+    subprocess.run([sys.executable, "-m", WARM_UP_MODULE], env=env, stdin=subprocess.DEVNULL, check=False)
 
 
 def enabled() -> bool:
@@ -234,22 +224,3 @@ def jit(fn=None, **options):
     if fn is None:
         return lambda f: numba.njit(**settings)(f)
     return numba.njit(**settings)(fn)
-
-
-if __name__ == "__main__":
-    import sys
-
-    if sys.argv[1:] == ["--warm-up"]:
-        try:
-            os.nice(10)
-        except OSError:
-            pass
-        from flexwing import compiled as _module  # this file runs as __main__: use the package's module
-
-        try:
-            _module.warm_up()
-        finally:
-            try:
-                _module._marker().with_suffix(".lock").unlink()
-            except OSError:
-                pass

@@ -205,7 +205,7 @@ def test_a_long_job_compiles_the_kernels_first_only_when_the_cache_is_cold(monke
     from flexwing import compiled
 
     done = []
-    monkeypatch.setattr(compiled, "warm_up", lambda: done.append(1))
+    monkeypatch.setattr(compiled, "_run_warm_up", lambda: done.append(1))
     monkeypatch.setattr(compiled, "_enabled", None)
     monkeypatch.delenv(compiled.DECIDED, raising=False)
     monkeypatch.delenv("FLEXWING_NO_WARM_UP", raising=False)

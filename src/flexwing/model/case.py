@@ -14,10 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from enum import Enum
-from typing import TYPE_CHECKING, Optional
-
-if TYPE_CHECKING:
-    from flexwing.model.aircraft import Body
+from typing import Optional
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -256,7 +253,7 @@ class Case:
     aero: Aero = field(default_factory=Aero)
     solver: Solver = field(default_factory=Solver)
     source: str = ""  # the case file's text (for traceability of results)
-    body: Optional["Body"] = None  # free flight (flexwing.model.aircraft)
+    body: Optional[object] = None  # free flight: a Body (flexwing.model.aircraft)
     controls: tuple = ()  # Control surfaces (flexwing.model.aircraft)
     thrusts: tuple = ()  # Thrust forces (flexwing.model.aircraft)
 
