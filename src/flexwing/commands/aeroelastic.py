@@ -81,12 +81,7 @@ def _flutter_about_trim(args, case, speeds) -> int:
     doc["trim"] = [{"speed": tr.speed, "alpha_deg": tr.alpha_deg, "thrust": tr.thrust, "controls": tr.controls}
                    for tr in res.trims]
     doc["unstable"] = _instabilities(res)
-    save_result(args, "flutter", doc, result=res, case=case)
-    if args.plot:
-        _plot_sweep(res, args.plot, case)
-    if args.json:
-        print_json(doc)
-    else:
+    if not _save_and_show(args, doc, res, case):
         swept = span_text(res.speeds, "m/s")
         print(f"{case_heading(case, args)}: stability about trim" + (" (rigid)" if args.rigid else ""))
         print(f"  speeds             {swept} ({len(res.speeds)} speeds)")
@@ -100,6 +95,16 @@ def _flutter_about_trim(args, case, speeds) -> int:
     if res.failed_speeds and res.flutter_speed is None:
         raise ConvergenceError(f"the sweep stopped at {res.failed_speeds[0]:g} m/s: {res.messages[0]}")
     return 0
+
+
+def _save_and_show(args, doc: dict, res, case) -> bool:
+    """The --out files, the --plot figure and, with --json, the document; True if it was printed."""
+    save_result(args, "flutter", doc, result=res, case=case)
+    if args.plot:
+        _plot_sweep(res, args.plot, case)
+    if args.json:
+        print_json(doc)
+    return bool(args.json)
 
 
 def _plot_sweep(res, file, case) -> None:
@@ -156,12 +161,7 @@ def run_flutter(args) -> int:
                             lift_deficiency="theodorsen" if args.theodorsen else "jones")
     warn_if_outside(res, where="at an equilibrium of the sweep")
     doc = flutter_document(res)
-    save_result(args, "flutter", doc, result=res, case=case)
-    if args.plot:
-        _plot_sweep(res, args.plot, case)
-    if args.json:
-        print_json(doc)
-    else:
+    if not _save_and_show(args, doc, res, case):
         title = f"{case_heading(case, args)}: flutter, approach {args.approach}"
         if u0 is not None:
             title += f" (U0 = {u0:g} m/s)"
