@@ -65,6 +65,17 @@ def _crash_at(step_to_die):
     return progress
 
 
+def test_an_energy_momentum_run_resumes_bit_for_bit(tmp_path):
+    """The energy-momentum scheme keeps its own iteration matrices in the checkpoint."""
+    full = _run(tmp_path / "full", scheme="energy-momentum")
+    f = tmp_path / "crash"
+    with pytest.raises(_Crash):
+        _run(f, progress=_crash_at(17), scheme="energy-momentum")
+    resumed = _run(f, resume=True, scheme="energy-momentum")
+    assert _same(resumed, full) and _same(load_history(f), full) and resumed.converged
+    assert json.loads((f / "run.json").read_text())["scheme"] == "energy-momentum"
+
+
 def test_resume_after_a_crash_equals_the_uninterrupted_run(tmp_path):
     full = _run(tmp_path / "full")
     f = tmp_path / "crash"

@@ -24,6 +24,19 @@ References and why each tolerance holds:
   an energy-momentum scheme: the angular momentum and the energy drift by its second-order
   truncation error (measured: 4e-5 and 3e-4 relative over 2 s at h = 5 ms, rho_inf = 1; the
   angular momentum error 2e-4, 4e-5, 2e-5 at h = 10, 5, 2.5 ms over 1 s), hence 1e-4 and 1e-3.
+- The energy-momentum scheme (``scheme="energy-momentum"``, :mod:`flexwing.system.energy_momentum`:
+  Simo & Wong 1991 for the nodal bodies about their mass centres, Gonzalez 1996 for the elastic
+  forces) conserves the linear and angular momentum and the energy of a free structure exactly
+  for any step: the linear momentum to round-off (its equations are linear in the increments,
+  which get a last Newton correction of their own), the angular momentum and the energy to the
+  Newton tolerance (1e-13 on the increments: measured 7e-15, 1e-11 and 2e-11 relative over 1 s at
+  h = 5 ms; over 2 s, at 1e-12, 1e-13, 1e-14: 4e-10 and 7e-10, 3e-11 and 5e-11, 3e-12 and 5e-12),
+  hence 1e-12, 1e-9, 1e-9.  In uniform gravity
+  (acting at the mass centres) the linear momentum grows by M g t exactly, the angular momentum
+  about the moving centre of mass and the energy with the gravity potential stay constant.  It
+  is second order (error ratio 4 per halving, measured 4.0) and converges to the
+  generalised-alpha solution (both second order with nearly the same error constant here:
+  measured 8.5e-4 and 8.6e-4 at h = 5 ms against h = 0.625 ms).
 - An aircraft clamped at its centre (the HALE case with a clamp instead of [body], no controls,
   no thrust): each half wing is the 16 m cantilever of the ``patil`` case (same sections and
   elements), so static deflection agrees to 1e-8 and the frequencies to 1e-7 (the round-off of
@@ -192,15 +205,32 @@ def _momenta(hist, beam):
 
 
 def test_a_free_structure_conserves_momentum_and_energy():
-    from flexwing.analysis.transient import InitialCondition, mechanical_energy, simulate
+    from flexwing.solvers.integrator import IntegratorOptions
+
+    case = loads_case(FREE_BEAM.replace("elements = 80", "elements = 12"))
+    hist, beam = _spinning(case, t_end=2.0, dt=0.005, scheme="generalised-alpha",
+                           options=IntegratorOptions(rho_inf=1.0, tolerance=1e-13, reuse_tangent=False, max_iterations=30))
+    P, H, T = _momenta(hist, beam)
+    assert np.abs(P - P[0]).max() < 1e-9 * np.linalg.norm(P[0])
+    assert np.abs(H - H[0]).max() < 1e-4 * np.linalg.norm(H[0])
+    E = _energy(hist, beam)
+    assert np.abs(E - E[0]).max() < 1e-3 * E[0]
+    assert np.ptp(hist.positions[:, 0, 0]) > 0.5  # it did fly off and turn
+
+
+OFFSET_BEAM = FREE_BEAM.replace("elements = 80", "elements = 12").replace(
+    "chord = 0.5", "chord = 0.5\nelastic_axis = 0.4\nmass_axis = 0.55\ninertia_flap = 0.002\ninertia_lag = 0.048")
+
+
+def _spinning(case, *, t_end, dt, scheme="energy-momentum", tolerance=1e-12, gravity=False, options=None):
+    """A free beam given a drift, a spin about an oblique axis and a bending velocity field
+    (``options``: of the integrator, else Newton to ``tolerance``)."""
+    from flexwing.analysis.transient import InitialCondition, simulate
     from flexwing.solvers.integrator import IntegratorOptions
     from flexwing.structure.beam import BeamState
     from flexwing.structure.mesh import build_beam
 
-    case = loads_case(FREE_BEAM.replace("elements = 80", "elements = 12"))
     beam = build_beam(case)
-    ref = BeamState.reference(beam)
-    # a drift, a spin about an oblique axis, and a bending velocity field
     y = beam.X0[:, 1] / 10.0
     vel = np.zeros((beam.n_node, 6))
     vel[:, :3] = [0.3, -0.1, 0.2]
@@ -208,17 +238,74 @@ def test_a_free_structure_conserves_momentum_and_energy():
     vel[:, :3] += np.cross(spin, beam.X0 - beam.X0.mean(axis=0))
     vel[:, 3:] = spin
     vel[:, 2] += 0.5 * np.sin(2 * np.pi * y)
-    hist = simulate(case, t_end=2.0, dt=0.005, initial=InitialCondition(ref, velocity=vel), gravity=False,
-                    aerodynamics=False, options=IntegratorOptions(rho_inf=1.0, tolerance=1e-13, reuse_tangent=False,
-                                                                  max_iterations=30))
-    assert hist.converged
+    hist = simulate(case, t_end=t_end, dt=dt, initial=InitialCondition(BeamState.reference(beam), velocity=vel),
+                    gravity=gravity, aerodynamics=False, scheme=scheme,
+                    options=options or IntegratorOptions(tolerance=tolerance, max_iterations=30))
+    assert hist.converged, hist.message
+    return hist, beam
+
+
+def _energy(hist, beam, gravity=None):
+    from flexwing.analysis.transient import mechanical_energy
+
+    return np.array([mechanical_energy(beam, x, p, v, gravity) for x, p, v in
+                     zip(hist.positions, hist.rotations, hist.velocities)])
+
+
+@pytest.mark.parametrize("text", [FREE_BEAM.replace("elements = 80", "elements = 12"), OFFSET_BEAM],
+                         ids=["centred", "offset-mass"])
+def test_the_energy_momentum_scheme_conserves_momentum_and_energy_exactly(text):
+    hist, beam = _spinning(loads_case(text), t_end=1.0, dt=0.005, tolerance=1e-13)
     P, H, T = _momenta(hist, beam)
-    assert np.abs(P - P[0]).max() < 1e-9 * np.linalg.norm(P[0])
-    assert np.abs(H - H[0]).max() < 1e-4 * np.linalg.norm(H[0])
-    E = T + np.array([mechanical_energy(beam, x, p, np.zeros((beam.n_node, 6))) for x, p in
-                      zip(hist.positions, hist.rotations)])
-    assert np.abs(E - E[0]).max() < 1e-3 * E[0]
-    assert np.ptp(hist.positions[:, 0, 0]) > 0.5  # it did fly off and turn
+    E = _energy(hist, beam)
+    assert np.abs(P - P[0]).max() < 1e-12 * np.linalg.norm(P[0])
+    assert np.abs(H - H[0]).max() < 1e-9 * np.linalg.norm(H[0])
+    assert np.abs(E - E[0]).max() < 1e-9 * E[0]
+    assert np.ptp(hist.positions[:, 0, 0]) > 0.5  # it flew off and turned
+    assert np.ptp(T) > 1e-3 * E[0]  # and vibrated: kinetic and strain energy were exchanged
+
+
+def test_the_energy_momentum_schemes_energy_error_is_the_newton_tolerance():
+    """What is left of the energy error is Newton's: it falls with the tolerance (measured 8.6e-10
+    at 1e-11 and 1.7e-11 at 1e-13 over 1 s at h = 5 ms), not with the step."""
+    case = loads_case(OFFSET_BEAM)
+    err = []
+    for tol in (1e-11, 1e-13):
+        hist, beam = _spinning(case, t_end=1.0, dt=0.005, tolerance=tol)
+        E = _energy(hist, beam)
+        err.append(np.abs(E - E[0]).max() / E[0])
+    assert err[1] < 1e-9 and err[0] > 10.0 * err[1]
+
+
+def test_the_energy_momentum_scheme_in_uniform_gravity():
+    case = loads_case(OFFSET_BEAM)
+    g = np.array([0.0, 0.0, -9.80665])
+    case = dataclasses.replace(case, flight=dataclasses.replace(case.flight, gravity=9.80665))
+    hist, beam = _spinning(case, t_end=1.0, dt=0.005, gravity=True, tolerance=1e-13)
+    P, H, _ = _momenta(hist, beam)
+    M = beam.mass.sum()
+    t = hist.t[:, None]
+    np.testing.assert_allclose(P, P[0] + M * g * t, rtol=0, atol=1e-9 * np.linalg.norm(P[0] + M * g))
+    # the centre of mass (of the nodal bodies) and the angular momentum about it
+    from flexwing.structure.rotations import quat_to_matrix
+
+    S = np.einsum("tnij,nj->tni", quat_to_matrix(hist.rotations), beam.S)
+    x_cm = (beam.mass[None, :, None] * hist.positions + S).sum(axis=1) / M
+    H_cm = H - np.cross(x_cm, P)
+    assert np.abs(H_cm - H_cm[0]).max() < 1e-9 * np.linalg.norm(H_cm[0])
+    E = _energy(hist, beam, gravity=g)
+    assert np.abs(E - E[0]).max() < 1e-10 * np.abs(E).max()
+    # it fell as a body: x_cm(t) = x_cm(0) + P(0) t / M + g t^2 / 2
+    np.testing.assert_allclose(x_cm - x_cm[0], P[0] * t / M + 0.5 * g * t * t, rtol=0, atol=1e-9)
+
+
+def test_the_energy_momentum_scheme_is_second_order_and_agrees_with_generalised_alpha():
+    case = loads_case(FREE_BEAM.replace("elements = 80", "elements = 12"))
+    ref, _ = _spinning(case, t_end=0.5, dt=0.000625, scheme="generalised-alpha")
+    err = [np.abs(_spinning(case, t_end=0.5, dt=h)[0].positions[-1] - ref.positions[-1]).max()
+           for h in (0.005, 0.0025)]
+    assert 3.0 < err[0] / err[1] < 5.0  # second order (the reference's own error is 16x smaller)
+    assert err[1] < 1e-3 * 10.0  # and converging to the same motion (1e-3 of the span at h = 2.5 ms)
 
 
 # ---- an aircraft clamped at its centre -----------------------------------------------------------------

@@ -64,6 +64,29 @@ def test_simulate_bad_input_exits_2(tmp_path, capsys):
     assert main(["simulate", case, "--t-end", "0.1", "--resume"]) == 2
 
 
+def test_simulate_energy_momentum_scheme(tmp_path, capsys):
+    """``--scheme energy-momentum`` marches the same case (in air here) to nearly the same motion
+    as the default (both second order: 2e-8 m apart at 1 ms, test_energy_momentum.py); ``--rho-inf``
+    belongs to the other scheme and is refused before anything runs; a hinged structure is named."""
+    case = _coarse(tmp_path)
+    docs = []
+    for scheme in ("generalised-alpha", "energy-momentum"):
+        rc = main(["simulate", case, "--speed", "15", "--t-end", "0.02", "--dt", "0.001", "--perturb",
+                   "tip-velocity=0.5", "--scheme", scheme, "--json"])
+        assert rc == 0
+        docs.append(json.loads(capsys.readouterr().out))
+    assert docs[1]["converged"] is True
+    a, b = (np.array(d["tip_displacement"]) for d in docs)
+    assert np.abs(a - b).max() < 1e-7 and np.abs(b - b[0]).max() > 1e-4
+    assert main(["simulate", case, "--t-end", "0.1", "--scheme", "energy-momentum", "--rho-inf", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert "--rho-inf" in err and "time marching" not in err
+    hinged = str(Path(__file__).resolve().parents[1] / "data" / "cases" / "hinged_tip.toml")
+    assert main(["simulate", hinged, "--t-end", "0.01", "--scheme", "energy-momentum"]) == 2
+    assert "hinges" in capsys.readouterr().err
+    assert main(["simulate", case, "--t-end", "0.1", "--scheme", "newmark"]) == 2
+
+
 def test_simulate_that_fails_exits_3_with_time_residual_and_cause(tmp_path, capsys, monkeypatch):
     """A step that cannot converge (here: one Newton iteration allowed, no cut-back) ends the
     run with exit 3 and says at what time, with what residual, and the likely cause; the JSON

@@ -44,6 +44,9 @@ from flexwing.system.residual import Residual
 __all__ = ["simulate", "TimeHistory", "InitialCondition", "section_twists", "mechanical_energy",
            "strain_consistent", "IntegratorOptions"]
 
+GENERALISED_ALPHA, ENERGY_MOMENTUM = "generalised-alpha", "energy-momentum"
+#: the time integration schemes of :func:`simulate`
+SCHEMES = (GENERALISED_ALPHA, ENERGY_MOMENTUM)
 RECORD_FIELDS = ("t", "x", "p", "v", "X", "cl", "cd", "cm", "alpha", "root_load", "iterations")
 
 
@@ -135,7 +138,7 @@ class _Run:
 
 
 def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, speed_ramp, initial,
-             gravity, aerodynamics, damping, options, controls=None, trim=None) -> _Run:
+             gravity, aerodynamics, damping, options, controls=None, trim=None, scheme=GENERALISED_ALPHA) -> _Run:
     from flexwing.system.damping import kind_labeller, structural_damping
 
     U = case.flight.speed if speed is None else float(speed)
@@ -215,7 +218,13 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
     inputs = _aircraft_inputs(residual, trim, controls)
     residual = residual.with_inputs(**inputs)
     system = Dynamics(residual)
-    integ = GeneralisedAlpha(system, options)
+    if scheme == ENERGY_MOMENTUM:
+        from flexwing.solvers.energy_momentum import EnergyMomentum
+        from flexwing.system.energy_momentum import EnergyMomentumSystem
+
+        integ = EnergyMomentum(EnergyMomentumSystem(residual), options)
+    else:
+        integ = GeneralisedAlpha(system, options)
     at_rest = Residual(case, beam, speed=U, model=aero_model, gravity=gravity).with_inputs(
         **{k: v for k, v in inputs.items() if k != "control_input"}) if aero_model is not None else None
     X0 = None
@@ -258,6 +267,8 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
         {"alpha_deg": trim.alpha_deg, "thrust": trim.thrust, "controls": trim.controls},
         "options": repr(integ.opt), "title": case.title,
     }
+    if scheme != GENERALISED_ALPHA:
+        meta["scheme"] = scheme
     return _Run(case, beam, system, integ, start, diag0, U, model_name, meta)
 
 
@@ -335,6 +346,7 @@ def simulate(
     resume: bool = False,
     controls: dict | None = None,
     trim=None,
+    scheme: str = "generalised-alpha",
 ) -> TimeHistory:
     """March the wing of ``case`` in time at ``speed`` (m/s) from 0 to ``t_end`` (s), step ``dt``.
 
@@ -353,25 +365,33 @@ def simulate(
     doublet, table) added to the trimmed deflections.  Its trajectory and attitude are
     :attr:`TimeHistory.flight_path` and :attr:`TimeHistory.attitude_deg`.
 
+    ``scheme``: ``"generalised-alpha"`` (:mod:`flexwing.solvers.integrator`, numerical dissipation
+    by ``options.rho_inf``) or ``"energy-momentum"`` (:mod:`flexwing.system.energy_momentum`: no
+    dissipation; a free structure without external loads keeps its linear and angular momentum
+    and its energy to the Newton tolerance; lumped inertia and no hinges).
+
     A step that fails even after the cut-backs ends the run: the history holds every finished
     step and ``converged`` is False with a message (time reached, residual, likely cause).
     """
     if record_every < 1:
         raise InputError("record_every", f"must be >= 1, got {record_every}", value=record_every)
+    if scheme not in SCHEMES:
+        raise InputError("scheme", f"must be one of {', '.join(SCHEMES)}, got {scheme!r}", value=scheme)
     with blas_threads(1):
         return _simulate(case, t_end=t_end, speed=speed, dt=dt, model=model, perturbation=perturbation, gusts=gusts,
                          root_pitch=root_pitch, speed_ramp=speed_ramp, initial=initial, gravity=gravity,
                          aerodynamics=aerodynamics, damping=damping, options=options, record_every=record_every,
-                         progress=progress, writer=writer, resume=resume, controls=controls, trim=trim)
+                         progress=progress, writer=writer, resume=resume, controls=controls, trim=trim,
+                         scheme=scheme)
 
 
 def _simulate(case, *, t_end, speed, dt, model, perturbation, gusts, root_pitch, speed_ramp, initial, gravity,
               aerodynamics, damping, options, record_every, progress, writer, resume, controls=None,
-              trim=None) -> TimeHistory:
+              trim=None, scheme=GENERALISED_ALPHA) -> TimeHistory:
     run = _prepare(case, speed=speed, dt=dt, t_end=t_end, model=model, perturbation=perturbation, gusts=gusts,
                    root_pitch=root_pitch, speed_ramp=speed_ramp, initial=initial, gravity=gravity,
                    aerodynamics=aerodynamics, damping=damping, options=options or IntegratorOptions(),
-                   controls=controls, trim=trim)
+                   controls=controls, trim=trim, scheme=scheme)
     n_steps = max(1, int(math.ceil(t_end / dt - 1e-9)))
     integ, beam = run.integ, run.beam
     s = run.start

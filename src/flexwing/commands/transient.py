@@ -27,6 +27,9 @@ ORBITS = Bounds(1, 1000, integer=True)
 STEPS_PER_PERIOD = Bounds(16, 1024, integer=True)
 ARC_STEP_DEG = Bounds(0.0, 30.0, low_open=True, unit="deg")
 #: options of the time-marching sweep and of the continuation, with their defaults
+#: the schemes of :data:`flexwing.analysis.transient.SCHEMES` (named here to keep the analyses out
+#: of the command line's start-up), the default first
+SCHEMES = ("generalised-alpha", "energy-momentum")
 MARCHING_OPTIONS = {"t_end": 3.0, "dt": 1e-3, "direction": "up-down", "window": 0.4}
 CONTINUATION_OPTIONS = {"max_orbits": 20, "steps_per_period": 48, "first_step_deg": 0.5, "max_step_deg": 6.0}
 PERTURB_HELP = ("initial perturbation: tip-velocity=M/S (|v| <= 100), tip-displacement=M (|d| <= the span), "
@@ -63,7 +66,11 @@ def register(sub) -> None:
     add_number(p, "--ramp-time", bounds=DURATION, help="speed ramp duration (s)")
     add_number(p, "--ramp-start", bounds=TIME, default=0.0, help="speed ramp start (s), default 0")
     add_number(p, "--rho-inf", bounds=Bounds(0.0, 1.0), default=None,
-               help="numerical dissipation: spectral radius at infinity")
+               help="numerical dissipation of the generalised-alpha scheme: spectral radius at infinity")
+    p.add_argument("--scheme", choices=SCHEMES, default=SCHEMES[0],
+                   help="time integration: generalised-alpha (default; numerical dissipation by --rho-inf) or "
+                        "energy-momentum (no dissipation; a free structure keeps its momentum and energy to the "
+                        "Newton tolerance; docs/time-marching.md)")
     add_number(p, "--record-every", bounds=Bounds(1, 1_000_000, integer=True), default=1,
                help="keep every k-th step (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
@@ -181,6 +188,9 @@ def _excitation(args):
 def _options(args):
     from flexwing.solvers.integrator import IntegratorOptions
 
+    if args.rho_inf is not None and getattr(args, "scheme", SCHEMES[0]) != SCHEMES[0]:
+        raise InputError("--rho-inf", f"sets the dissipation of the generalised-alpha scheme; the {args.scheme} "
+                         "scheme has none", value=args.rho_inf)
     return IntegratorOptions() if args.rho_inf is None else IntegratorOptions(rho_inf=args.rho_inf)
 
 
@@ -218,6 +228,7 @@ def run_simulate(args) -> int:
                          f"amplitude {args.pitch_amplitude_deg:g} deg is more than 90 deg", value=args.pitch_amplitude_deg)
     gusts, pitch, ramp = _excitation(args)
     controls = _controls(args.control, case)
+    options = _options(args)
     writer = None
     if args.out:
         from flexwing.io.history import HistoryWriter
@@ -229,9 +240,9 @@ def run_simulate(args) -> int:
         with progress.stage("time marching", n_steps, "steps") as stage:
             hist = simulate(case, speed=args.speed, t_end=args.t_end, dt=args.dt, model=args.model,
                             perturbation=perturbations, gusts=gusts, root_pitch=pitch, speed_ramp=ramp,
-                            options=_options(args), record_every=args.record_every,
+                            options=options, record_every=args.record_every,
                             progress=lambda step, t: stage.advance(note=f"t = {t:.4g} s"), writer=writer,
-                            resume=args.resume, controls=controls)
+                            resume=args.resume, controls=controls, scheme=args.scheme)
     except KeyboardInterrupt:
         if args.out:  # the steps written so far, as result files marked unfinished
             from flexwing.io.history import load_history

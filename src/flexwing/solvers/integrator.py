@@ -357,7 +357,7 @@ class GeneralisedAlpha:
             if (e <= o.tolerance or (rate is not None and rate < 0.5 and rate / (1.0 - rate) * e <= o.tolerance)
                     or (slow and e <= FLOOR_FACTOR * o.tolerance)):
                 self.stats.substeps += 1
-                return self._accept(s, z, h), diag, it
+                return self._accepted(s, z, h, diag) + (it,)
             e_prev = e
             if not o.reuse_tangent:
                 self.tangent = self._jacobian(s, z, h)
@@ -372,6 +372,11 @@ class GeneralisedAlpha:
                     self.tangent = self._jacobian(s, z, h)
                     fresh, tries, e_prev = True, 0, None
         raise StepFailure(s.t, h, norm_r, f"Newton did not converge in {o.max_iterations} iterations")
+
+    def _accepted(self, s: StepState, z: np.ndarray, h: float, diag):
+        """(StepState at t_{n+1}, its diagnostics) of the converged unknowns ``z``: those of the
+        last residual evaluation, of the iterate the final correction started from."""
+        return self._accept(s, z, h), diag
 
     def _accept(self, s: StepState, z: np.ndarray, h: float) -> StepState:
         out = self._fused(s, z, h)
