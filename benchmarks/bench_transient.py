@@ -13,7 +13,8 @@ dt = 1 ms, from the static equilibrium at 25 m/s with a 0.1 m/s tip-velocity per
   equilibrium, modes for the perturbation, damping matrix, first tangent) (goal < 2 s);
 - peak memory: the process's maximum resident set size (goal < 300 MB);
 - Newton iterations and tangent evaluations per step (modified Newton reusing the factorised
-  iteration matrix).
+  iteration matrix);
+- the same wing marched by the energy-momentum scheme (no dissipation, numpy residual), for scale.
 
 Timings are the best of three runs (the least disturbed by other processes).
 """
@@ -35,7 +36,7 @@ from flexwing.analysis.transient import simulate  # noqa: E402
 from flexwing.io.case_file import load_case, shipped_cases  # noqa: E402
 
 
-def one_run(case, *, speed=25.0, t_end=1.0, dt=1e-3, perturbation="tip-velocity=0.1"):
+def one_run(case, *, speed=25.0, t_end=1.0, dt=1e-3, perturbation="tip-velocity=0.1", scheme="generalised-alpha"):
     marks, cpu = [], []
 
     def progress(step, t):
@@ -43,7 +44,7 @@ def one_run(case, *, speed=25.0, t_end=1.0, dt=1e-3, perturbation="tip-velocity=
         cpu.append(time.process_time())
 
     t0 = time.perf_counter()
-    h = simulate(case, speed=speed, t_end=t_end, dt=dt, perturbation=perturbation, progress=progress)
+    h = simulate(case, speed=speed, t_end=t_end, dt=dt, perturbation=perturbation, progress=progress, scheme=scheme)
     wall = time.perf_counter() - t0
     rate = (len(marks) - 1) / (marks[-1] - marks[0])
     cpu_rate = (len(cpu) - 1) / (cpu[-1] - cpu[0])
@@ -73,6 +74,7 @@ def main():
     mixed = replace(mixed, members=(replace(mixed.wing, sections=(replace(sec, eta=0.0, airfoil="naca0012"),
                                                               replace(sec, eta=1.0, airfoil="naca6315"))),))
     spanwise = one_run(mixed, t_end=0.3)
+    em = one_run(case, t_end=0.2, scheme="energy-momentum")
     rows = [
         {"name": "marching rate, TD store, 20 el., riso", "value": rate, "unit": "steps/s", "goal": ">= 500"},
         {"name": "  the same per CPU second of this process", "value": cpu_rate, "unit": "steps/s", "goal": "",
@@ -86,6 +88,8 @@ def main():
          "goal": "", "note": f"{big[0].statistics['iterations'] / big[0].statistics['steps']:.2f} it/step"},
         {"name": "marching rate, airfoil blended along the span (20 polars)", "value": spanwise[2],
          "unit": "steps/s", "goal": "", "note": f"{rate / spanwise[2]:.1f} x slower than one polar"},
+        {"name": "marching rate, energy-momentum scheme (numpy), TD store", "value": em[2], "unit": "steps/s",
+         "goal": "", "note": f"{rate / em[2]:.0f} x slower than generalised-alpha"},
     ]
     return rows
 
