@@ -7,8 +7,8 @@ References and why each tolerance holds:
   undamped, 24 steps per period of the first flap mode: the generalised-alpha scheme needs
   rho_inf < 1 there (the stiff axial and shear modes the release rings grow at rho_inf = 1) and
   then drifts by its numerical dissipation (test_transient_energy.py: < 1 % over 100 periods);
-  the energy-momentum scheme keeps the energy to the Newton tolerance (1e-11: measured 8e-12 over
-  3 periods, 8e-11 over 20), hence 1e-9, and the motion is still the 10 % oscillation at the flap
+  the energy-momentum scheme keeps the energy to the Newton tolerance (1e-11: measured 1.1e-11
+  over 3 periods), hence 1e-9, and the motion is still the 10 % oscillation at the flap
   frequency of the modal analysis (hardening at this amplitude: 1 %, as the other scheme).
 - In air (the Tang & Dowell wing with its store at 15 m/s, Risø dynamic stall, a tip-velocity
   kick, 0.15 s): both schemes are second order and converge to the same motion; at h = 1 ms and

@@ -29,9 +29,9 @@ References and why each tolerance holds:
   forces) conserves the linear and angular momentum and the energy of a free structure exactly
   for any step: the linear momentum to round-off (its equations are linear in the increments,
   which get a last Newton correction of their own), the angular momentum and the energy to the
-  Newton tolerance (1e-13 on the increments: measured 7e-15, 1e-11 and 2e-11 relative over 1 s at
-  h = 5 ms; over 2 s, at 1e-12, 1e-13, 1e-14: 4e-10 and 7e-10, 3e-11 and 5e-11, 3e-12 and 5e-12),
-  hence 1e-12, 1e-9, 1e-9.  In uniform gravity
+  Newton tolerance (1e-13 on the increments: measured 5e-15 to 1.2e-14, 1.1e-11 to 1.3e-11 and
+  2.0e-11 to 2.6e-11 relative over 1 s at h = 5 ms; over 2 s see docs/time-marching.md), hence
+  1e-12, 1e-9, 1e-9.  In uniform gravity
   (acting at the mass centres) the linear momentum grows by M g t exactly, the angular momentum
   about the moving centre of mass and the energy with the gravity potential stay constant.  It
   is second order (error ratio 4 per halving, measured 4.0) and converges to the
@@ -266,8 +266,8 @@ def test_the_energy_momentum_scheme_conserves_momentum_and_energy_exactly(text):
 
 
 def test_the_energy_momentum_schemes_energy_error_is_the_newton_tolerance():
-    """What is left of the energy error is Newton's: it falls with the tolerance (measured 8.6e-10
-    at 1e-11 and 1.7e-11 at 1e-13 over 1 s at h = 5 ms), not with the step."""
+    """What is left of the energy error is Newton's: it falls with the tolerance (measured 7.5e-10
+    at 1e-11 and 2.0e-11 at 1e-13 over 1 s at h = 5 ms), not with the step."""
     case = loads_case(OFFSET_BEAM)
     err = []
     for tol in (1e-11, 1e-13):

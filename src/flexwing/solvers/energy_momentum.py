@@ -36,7 +36,7 @@ class EnergyMomentum(GeneralisedAlpha):
         """J = J_z T: the Jacobian in the nodal increments z (sparse, coloured complex step) times
         T = dz/dy, the chart's own Jacobian (complex step)."""
         z = self.sys.increments(s, y, h)
-        J = cs_jacobian(lambda d: self.sys.residual_z(s, z + d, h), self.sys.pattern).toarray()
+        J = cs_jacobian(lambda D: self.sys.residual_z(s, z + D, h), self.sys.pattern, batched=True).toarray()
         Cd = self.sys.damping_jacobian(s, h)
         if Cd is not None:
             J[: self.nf, : self.nf] += Cd

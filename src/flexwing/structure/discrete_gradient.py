@@ -110,32 +110,31 @@ def element_energy(beam: BeamModel, pi: np.ndarray, r: np.ndarray) -> np.ndarray
 
 
 def energy_gradient(beam: BeamModel, pi: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """dW/dpi (n_elem, 12) at the invariants ``pi`` (n_elem, 12) by the fourth-order central
+    """dW/dpi (..., n_elem, 12) at the invariants ``pi`` (..., n_elem, 12) by the fourth-order central
     difference of step ``GRADIENT_STEP``: analytic in ``pi`` (so the step's residual takes complex
     steps), within about 1e-12 of the gradient.  Any such approximation keeps the discrete gradient
     exact (its correction term makes up the difference): it only has to be consistent."""
     d = GRADIENT_STEP
-    D = d * np.eye(12)[:, None, :]
+    D = (d * np.eye(12)).reshape((12,) + (1,) * (pi.ndim - 1) + (12,))
 
     def odd(k):  # W(pi + k D) - W(pi - k D)
         return element_energy(beam, pi[None] + k * D, r) - element_energy(beam, pi[None] - k * D, r)
 
-    return ((8.0 * odd(1.0) - odd(2.0)) / (12.0 * d)).T
+    return np.moveaxis((8.0 * odd(1.0) - odd(2.0)) / (12.0 * d), 0, -1)
 
 
 def discrete_gradient(beam: BeamModel, pi0: np.ndarray, pi1: np.ndarray, r: np.ndarray, W0: np.ndarray | None = None):
     """(Wbar' (n_elem, 12), W_1 - W_0 (n_elem,)): Gonzalez's discrete gradient of every element's
-    energy between the invariants ``pi0`` and ``pi1`` ((n_elem, 12); ``pi1`` may be complex); ``W0``:
-    the energies at ``pi0`` if known."""
+    energy between the invariants ``pi0`` (n_elem, 12) and ``pi1`` (..., n_elem, 12: leading axes batch,
+    complex-safe); ``W0``: the energies at ``pi0`` if known."""
     W0 = element_energy(beam, pi0, r) if W0 is None else W0
     W1 = element_energy(beam, pi1, r)
     g = energy_gradient(beam, 0.5 * (pi0 + pi1), r)
     d = pi1 - pi0
-    dd = np.einsum("ei,ei->e", d, d)
+    dd = np.einsum("...ei,...ei->...e", d, d)
     big = dd.real > SMALL_INCREMENT**2
-    corr = np.zeros_like(dd)
-    corr[big] = (W1 - W0 - np.einsum("ei,ei->e", g, d))[big] / dd[big]
-    return g + corr[:, None] * d, W1 - W0
+    corr = np.where(big, (W1 - W0 - np.einsum("...ei,...ei->...e", g, d)) / np.where(big, dd, 1.0), 0.0)
+    return g + corr[..., None] * d, W1 - W0
 
 
 def start_of_step(beam: BeamModel, R0: np.ndarray, xc0: np.ndarray, r: np.ndarray):
@@ -152,24 +151,24 @@ def step_forces(beam: BeamModel, R0: np.ndarray, R1: np.ndarray, xc0: np.ndarray
         V_1 - V_0 = sum_i (f_i . (x_c1 - x_c0)_i + m_i . c_i)      exactly.
 
     The elastic forces of the step are minus these.  ``R0, R1``: directors at t_n and t_{n+1}
-    (n_node, 3, 3), ``xc0, xc1`` mass centres, ``r`` the mass-centre offsets (:func:`mass_centres`);
+    (n_node, 3, 3; those of t_{n+1} may carry leading batch axes and be complex), ``xc0, xc1`` mass centres, ``r`` the mass-centre offsets (:func:`mass_centres`);
     ``start``: (invariants, energies) of t_n if known (:func:`start_of_step`)."""
     n1, n2 = _ends(beam)
     pi0, W0 = start_of_step(beam, R0, xc0, r) if start is None else start
     gbar, _ = discrete_gradient(beam, pi0, invariants(beam, R1, xc1), r, W0)
     Rm = 0.5 * (R0 + R1)
     xm = 0.5 * (xc0 + xc1)
-    GA = gbar[:, :9].reshape(-1, 3, 3)
-    R1m, R2m = Rm[n1], Rm[n2]
+    GA = gbar[..., :9].reshape(gbar.shape[:-1] + (3, 3))
+    R1m, R2m = Rm[..., n1, :, :], Rm[..., n2, :, :]
     # A . dA = -ax(R_1m GA R_2m^T) . (c_2 - c_1): dA = R_1m^T hat(c_2 - c_1) R_2m
-    B = np.einsum("eij,ejk,elk->eil", R1m, GA, R2m)
-    ax = np.stack((B[:, 1, 2] - B[:, 2, 1], B[:, 2, 0] - B[:, 0, 2], B[:, 0, 1] - B[:, 1, 0]), axis=-1)
+    B = R1m @ GA @ np.swapaxes(R2m, -1, -2)
+    ax = np.stack((B[..., 1, 2] - B[..., 2, 1], B[..., 2, 0] - B[..., 0, 2], B[..., 0, 1] - B[..., 1, 0]), axis=-1)
     # g_b . db = f . (dx_c2 - dx_c1) - c_1 . (dx_m x f):  db = R_1m^T (d(x_c2 - x_c1) - c_1 x dx_m) / L0
-    f = matvec(R1m, gbar[:, 9:]) / beam.L0[:, None]
-    dxm = xm[n2] - xm[n1]
-    out = np.zeros((beam.n_node, 6), dtype=np.result_type(R1, xc1, float))
-    np.add.at(out, (n1, slice(0, 3)), -f)
-    np.add.at(out, (n2, slice(0, 3)), f)
-    np.add.at(out, (n1, slice(3, 6)), ax - cross(dxm, f))
-    np.add.at(out, (n2, slice(3, 6)), -ax)
+    f = matvec(R1m, gbar[..., 9:]) / beam.L0[:, None]
+    dxm = xm[..., n2, :] - xm[..., n1, :]
+    out = np.zeros(f.shape[:-2] + (beam.n_node, 6), dtype=np.result_type(R1, xc1, float))
+    np.add.at(out, (Ellipsis, n1, slice(0, 3)), -f)
+    np.add.at(out, (Ellipsis, n2, slice(0, 3)), f)
+    np.add.at(out, (Ellipsis, n1, slice(3, 6)), ax - cross(dxm, f))
+    np.add.at(out, (Ellipsis, n2, slice(3, 6)), -ax)
     return out

@@ -115,35 +115,37 @@ class EnergyMomentumSystem:
         return out
 
     def _end(self, s, z, h):
-        """Configuration and rates at t_{n+1} of the unknowns z = [dx_c, c per free node, X_{n+1}]."""
+        """Configuration and rates at t_{n+1} of the unknowns z = [dx_c, c per free node, X_{n+1}]
+        (leading axes batch, complex-safe)."""
         topo = self.topology
         R0, xc0, v0, vc0, W0, free, start = self._start(s)
         F = free.size
-        Y = z[: 6 * F].reshape(F, 2, 3)  # in each node's frame at t_n
-        dxc, c = matvec(R0[free], Y[:, 0]), matvec(R0[free], Y[:, 1])
+        batch = z.shape[:-1]
+        Y = z[..., : 6 * F].reshape(batch + (F, 2, 3))  # in each node's frame at t_n
+        dxc, c = matvec(R0[free], Y[..., 0, :]), matvec(R0[free], Y[..., 1, :])
         t1 = s.t + h
         xf, pf = self.clamp_state(t1)
         dt = np.result_type(z, float)
-        p1 = np.array(s.p, dt)
-        p1[free] = quat_mul(cayley_quaternion(c), s.p[free])
-        p1[topo.fixed] = pf
+        p1 = np.array(np.broadcast_to(s.p, batch + s.p.shape), dt)
+        p1[..., free, :] = quat_mul(cayley_quaternion(c), s.p[free])
+        p1[..., topo.fixed, :] = pf
         R1 = quat_to_matrix(p1)
         rc1 = matvec(R1, self.r)
-        xc1 = np.empty(xc0.shape, dt)
-        xc1[free] = xc0[free] + dxc
-        xc1[topo.fixed] = xf + rc1[topo.fixed]
+        xc1 = np.empty(batch + xc0.shape, dt)
+        xc1[..., free, :] = xc0[free] + dxc
+        xc1[..., topo.fixed, :] = xf + rc1[..., topo.fixed, :]
         x1 = xc1 - rc1
-        v1 = np.zeros(v0.shape, dt)
-        vc1 = np.zeros(vc0.shape, dt)
-        vc1[free] = 2.0 * dxc / h - vc0[free]
-        W1 = np.zeros(W0.shape, dt)
-        W1[free] = 2.0 * matTvec(R0[free], c) / h - W0[free]
+        v1 = np.zeros(batch + v0.shape, dt)
+        vc1 = np.zeros(batch + vc0.shape, dt)
+        vc1[..., free, :] = 2.0 * dxc / h - vc0[free]
+        W1 = np.zeros(batch + W0.shape, dt)
+        W1[..., free, :] = 2.0 * matTvec(R0[free], c) / h - W0[free]
         w1 = matvec(R1, W1)
-        v1[free, 3:] = w1[free]
-        v1[free, :3] = vc1[free] - cross(w1[free], rc1[free])
+        v1[..., free, 3:] = w1[..., free, :]
+        v1[..., free, :3] = vc1[..., free, :] - cross(w1[..., free, :], rc1[..., free, :])
         if topo.fixed.size:
-            v1[topo.fixed] = self.residual.clamp_motion(t1)[2]
-        X1 = z[6 * F:].reshape(s.X.shape)
+            v1[..., topo.fixed, :] = self.residual.clamp_motion(t1)[2]
+        X1 = z[..., 6 * F:].reshape(batch + s.X.shape)
         return p1, R1, x1, xc1, v1, vc1, W1, X1
 
     def increments(self, s, y, h):
@@ -175,48 +177,50 @@ class EnergyMomentumSystem:
         return self.residual_z(s, self.increments(s, y, h), h)
 
     def residual_z(self, s, z, h):
-        """Residual rows (n_free + n_X,) of the step for the increments ``z`` (complex-safe)."""
+        """Residual rows (..., n_free + n_X) of the step for the increments ``z`` (leading axes
+        batch, complex-safe)."""
         res, beam = self.residual, self.beam
         R0, xc0, v0, vc0, W0, free, start = self._start(s)
         p1, R1, x1, xc1, v1, vc1, W1, X1 = self._end(s, z, h)
+        batch = z.shape[:-1]
         m = beam.mass[free, None]
         grad = step_forces(beam, R0, R1, xc0, xc1, self.r, start)
-        r_x = m * (vc1[free] - vc0[free]) / h + grad[free, :3] - m * res.g
+        r_x = m * (vc1[..., free, :] - vc0[free]) / h + grad[..., free, :3] - m * res.g
         Jc = self.Jc[free]
-        pi1 = matvec(R1[free], matvec(Jc, W1[free]))
+        pi1 = matvec(R1[..., free, :, :], matvec(Jc, W1[..., free, :]))
         pi0 = matvec(R0[free], matvec(Jc, W0[free]))
-        r_t = (pi1 - pi0) / h + grad[free, 3:]
+        r_t = (pi1 - pi0) / h + grad[..., free, 3:]
         # the other loads at the midpoint, at the nodes, carried to the mass centres
         tm = s.t + 0.5 * h
         pm = s.p + p1
-        pm = pm / np.linalg.norm(pm, axis=1)[:, None]
+        pm = pm / np.sqrt(np.einsum("...i,...i->...", pm, pm))[..., None]
         mid = BeamState(0.5 * (s.x + x1), pm, s.phi)
         vm = 0.5 * (v0 + v1)
-        f = np.zeros((beam.n_node, 6), np.result_type(z, float))
+        f = np.zeros(batch + (beam.n_node, 6), np.result_type(z, float))
         if res.point_loads:
-            f += external_forces(beam, mid, gravity_scale=0.0)
+            f = f + external_forces(beam, mid, gravity_scale=0.0)
         if res.dead_load is not None:
-            f += res.dead_load
+            f = f + res.dead_load
         thrust = res._thrust_loads(mid)
         if thrust is not None:
-            f += thrust
+            f = f + thrust
         if self.damping is not None:
-            v_gen = 0.5 * (s.v + v1[free].reshape(-1))
-            f[free] -= (self.damping @ v_gen).reshape(-1, 6)
-        r_X = np.zeros(0, f.dtype)
+            v_gen = 0.5 * (s.v + v1[..., free, :].reshape(batch + (-1,)))
+            f[..., free, :] -= (v_gen @ self.damping.T).reshape(batch + (-1, 6))
+        r_X = np.zeros(batch + (0,), f.dtype)
         if res.strips is not None:
             n_s = self.X_shape[1]
             Xm = 0.5 * (s.X + X1)
-            fa, dX, _, _ = res.strips.evaluate(mid, vm[:, :3], vm[:, 3:], Xm if n_s else None,
+            fa, dX, _, _ = res.strips.evaluate(mid, vm[..., :3], vm[..., 3:], Xm if n_s else None,
                                                gust=res.flow.increment(tm), controls=res.control_increments(tm))
-            f += fa
+            f = f + fa
             if n_s:
-                r_X = ((X1 - s.X) / h - dX).reshape(-1)
+                r_X = ((X1 - s.X) / h - dX.reshape(X1.shape)).reshape(batch + (-1,))
         rm = matvec(0.5 * (R0 + R1), self.r)  # the mass centre's offset of the step (exact work)
-        r_x = r_x - f[free, :3]
-        r_t = r_t - f[free, 3:] - cross(f[free, :3], rm[free])
-        rows = matTvec(R0[free][:, None], np.stack((r_x, r_t), axis=1))  # into each node's frame at t_n
-        return np.concatenate((rows.reshape(-1), r_X))
+        r_x = r_x - f[..., free, :3]
+        r_t = r_t - f[..., free, 3:] - cross(f[..., free, :3], rm[..., free, :])
+        rows = matTvec(R0[free][:, None], np.stack((r_x, r_t), axis=-2))  # into each node's frame at t_n
+        return np.concatenate((rows.reshape(batch + (-1,)), r_X), axis=-1)
 
     def accept(self, s, z, h, step_state):
         """The StepState at t_{n+1} of the converged increments ``z`` (``step_state``: its class)."""
