@@ -241,11 +241,15 @@ def test_unreadable_files_are_reported(tmp_path, static):
         read_result(tmp_path / "junk.nc")
 
 
-def test_time_history_round_trip(tmp_path, case):
+@pytest.mark.parametrize("speed", [20.0, 0.0], ids=["in-air", "in-vacuo"])
+def test_time_history_round_trip(tmp_path, case, speed):
+    """In vacuo there are no lag states: a netCDF-3 dimension of length 0 would be read back as the
+    unlimited one, so the file leaves the variable out and the reader restores the empty array."""
     from flexwing.analysis.transient import simulate
 
-    h = simulate(case, t_end=0.02, speed=20.0, dt=2e-3, perturbation="tip-displacement=0.01")
+    h = simulate(case, t_end=0.02, speed=speed, dt=2e-3, perturbation="tip-displacement=0.01")
     assert h.converged and len(h.t) == 11
+    assert (h.aero_states.shape[-1] == 0) == (speed == 0)
     files = write_result(tmp_path, "history", None, result=h, case=case)
     back = read_result(files["netcdf"])
     assert type(back).__name__ == "TimeHistory"

@@ -42,6 +42,8 @@ def history_dataset(h, case=None, doc=None):
         "reference_position": _var(("node", "axis"), h.reference_positions, "m", "node position in the reference configuration"),
         "node_frame": _var(("node", "axis", "frame_axis"), h.frames, "1", "reference section frame of each node (columns e1, e2, e3)"),
     }
+    if not h.aero_states.shape[-1]:  # no lag states (no air, or steady strips): a netCDF-3 dimension
+        del data["aero_state"]  # of length 0 would be read back as the unlimited one
     coords = {"time": ("time", np.asarray(h.t, float), {"units": "s", "long_name": "time"}),
               "node": ("node", np.arange(n_node)), "axis": ("axis", AXIS), "quaternion": ("quaternion", QUAT),
               "frame_axis": ("frame_axis", FRAME), "rate": ("rate", _RATE), "load": ("load", _LOAD)}
@@ -68,8 +70,9 @@ def history_from(ds, case, beam):
     except ImportError:  # pragma: no cover - transient analysis not available
         return ds
     v = lambda name: np.asarray(ds[name].values)  # noqa: E731
+    lag = v("aero_state") if "aero_state" in ds else np.zeros((ds.sizes["time"], ds.sizes["strip"], 0))
     values = {"t": v("time"), "positions": v("position"), "rotations": v("rotation"), "velocities": v("velocity"),
-              "aero_states": v("aero_state"), "cl": v("cl"), "cd": v("cd"), "cm": v("cm"), "alpha": v("alpha"),
+              "aero_states": lag, "cl": v("cl"), "cd": v("cd"), "cm": v("cm"), "alpha": v("alpha"),
               "root_loads": v("root_load"), "iterations": v("iterations").astype(int),
               "reference_positions": v("reference_position"), "frames": v("node_frame"),
               "span": float(ds.attrs["span"]), "speed": float(ds.attrs["speed"]), "model": str(ds.attrs["model"]),
