@@ -16,8 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.numerics import H, cs_jacobian
-from flexwing.solvers.integrator import GeneralisedAlpha, IntegratorOptions, StepFailure, StepState, _Tangent
-
+from flexwing.solvers.integrator import GeneralisedAlpha, StepFailure, StepState, _Tangent
 
 
 class EnergyMomentum(GeneralisedAlpha):
@@ -25,9 +24,6 @@ class EnergyMomentum(GeneralisedAlpha):
 
     Of ``options`` it uses the Newton and cut-back settings; ``rho_inf`` does not apply (the scheme
     has no numerical dissipation)."""
-
-    def __init__(self, system, options: IntegratorOptions | None = None):
-        super().__init__(system, options)
 
     def residual(self, s: StepState, y: np.ndarray, h: float, diagnostics: bool = False, node: bool = False):
         return self.sys.residual_of(s, y, h), None

@@ -24,8 +24,8 @@ damping of the averaged velocities.  The lag states follow the implicit midpoint
     (X_n+1 - X_n) / h = G(midpoint).
 
 Without external loads and damping the scheme conserves, for any step size, the linear and angular
-momentum and the energy (kinetic + strain + gravity potential) exactly: to the Newton tolerance and
-round-off.  It is second order, has no numerical dissipation and, being implicit and
+momentum and the energy (kinetic + strain + gravity potential) exactly: the linear momentum to
+round-off, the angular momentum and the energy to the Newton tolerance.  It is second order, has no numerical dissipation and, being implicit and
 energy-conserving, is stable for stiff beams where rho_inf = 1 of the generalised-alpha scheme is
 not.  Newton's unknowns are those of the generalised-alpha scheme's strain chart
 (:class:`flexwing.system.dynamics.Dynamics`: the stiff axial and shear strains are unknowns of their
