@@ -25,8 +25,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
-import numpy as np  # noqa: E402
-
 from flexwing.analysis.periodic import lco_continuation  # noqa: E402
 from flexwing.io.case_file import load_case, shipped_cases  # noqa: E402
 
@@ -74,8 +72,6 @@ def main():
 
 if __name__ == "__main__":
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from run import _table  # the table printer of benchmarks/run.py
+    from run import table_on_one_thread  # the table printer of benchmarks/run.py
 
-    _table(main())
-    print(f"\npython {sys.version.split()[0]}, numpy {np.__version__}, BLAS one thread; "
-          f"{os.cpu_count()} cores visible, load average {os.getloadavg()[0]:.2f}")
+    table_on_one_thread(main())

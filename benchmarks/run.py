@@ -21,6 +21,7 @@ caches and threads do not show in another's figures (peak memory is the process'
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -160,6 +161,15 @@ def _table(rows):
         print("  ".join(x.ljust(wi) for x, wi in zip(c, w)))
         if k == 0:
             print("  ".join("-" * wi for wi in w))
+
+
+def table_on_one_thread(rows):
+    """The table, then the machine it ran on (for the benches that pin BLAS to one thread)."""
+    import numpy as np
+
+    _table(rows)
+    print(f"\npython {sys.version.split()[0]}, numpy {np.__version__}, BLAS one thread; "
+          f"{os.cpu_count()} cores visible, load average {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
