@@ -77,3 +77,23 @@ def test_what_the_energy_momentum_scheme_does_not_march_is_named():
         simulate(consistent, t_end=0.01, dt=1e-3, aerodynamics=False, scheme="energy-momentum")
     with pytest.raises(InputError, match="generalised-alpha, energy-momentum"):
         simulate(case, t_end=0.01, dt=1e-3, scheme="newmark")
+
+
+def test_a_step_started_from_a_neighbouring_trajectory_lands_where_the_step_does():
+    """``unknowns_towards`` (the predictor the periodic-orbit code takes from the previous pass)
+    gives the chart's unknowns of a known end state: Newton started there stays (one iteration)
+    and ends on the same state to the tolerance, 1e-10 of the span at a tolerance of 1e-12."""
+    from flexwing.analysis import transient
+
+    run = transient._prepare(load_case("tang_dowell_store"), speed=15.0, dt=1e-3, t_end=0.01, model=None,
+                             perturbation="tip-velocity=0.5", gusts=None, root_pitch=None, speed_ramp=None,
+                             initial=None, gravity=True, aerodynamics=True, damping=True,
+                             options=IntegratorOptions(tolerance=1e-12), scheme="energy-momentum")
+    integ, s = run.integ, run.start
+    s, _, _ = integ.try_step(s, 1e-3)
+    end, _, its = integ.try_step(s, 1e-3)
+    again, _, its_again = integ.try_step_from(s, 1e-3, integ.unknowns_towards(s, end))
+    assert its > 1 and its_again == 1
+    span = run.case.length_scale
+    assert np.abs(again.x - end.x).max() < 1e-10 * span
+    assert np.abs(again.v - end.v).max() < 1e-8 * np.abs(end.v).max()

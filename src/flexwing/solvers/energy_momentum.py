@@ -73,6 +73,9 @@ class EnergyMomentum(GeneralisedAlpha):
     def predictor(self, s: StepState, h: float) -> np.ndarray:
         return self.sys.predictor(s, h)
 
+    # unknowns_towards (a predictor from a neighbouring trajectory) is the generalised-alpha
+    # scheme's: the unknowns are the same chart's
+
     def _accepted(self, s: StepState, y: np.ndarray, h: float, diag):
         """The converged chart's unknowns, given one last Newton correction in the increments z
         themselves, in global axes: the equations of the linear momentum are linear in those (not
@@ -96,6 +99,3 @@ class EnergyMomentum(GeneralisedAlpha):
         super().restore_cache(d)
         if self.tangent is not None:
             self.tangent = self._tangent(self.tangent.J, np.array(d["tangent_global"]), self.tangent.h, self.tangent.T)
-
-    def unknowns_towards(self, s: StepState, target: StepState) -> np.ndarray:
-        raise NotImplementedError("periodic orbits are followed with the generalised-alpha scheme")

@@ -98,6 +98,13 @@ class EnergyMomentumSystem:
     def evaluate(self, t, state, v, vdot, X, Xdot, diagnostics=False):
         return self.dynamics.evaluate(t, state, v, vdot, X, Xdot, diagnostics)
 
+    # the chart of Newton's unknowns is the generalised-alpha scheme's
+    def chart_coordinates(self, s, dq):
+        return self.dynamics.chart_coordinates(s, dq)
+
+    def chart_memory(self, y):
+        return self.dynamics.chart_memory(y)
+
     # ---- the step --------------------------------------------------------------------------------
     def _start(self, s):
         """Quantities of t_n: directors, mass centres, nodal velocities, centre velocities, W."""
@@ -242,7 +249,7 @@ class EnergyMomentumSystem:
         """The chart's unknowns of the motion at the rates of t_n (h v + h^2 vdot / 2 per node, the
         rotation alike; X + h Xdot)."""
         dq = h * s.v + 0.5 * h * h * s.vdot
-        return np.concatenate((self.dynamics.chart_coordinates(s, dq), (s.X + h * s.Xdot).reshape(-1)))
+        return np.concatenate((self.chart_coordinates(s, dq), (s.X + h * s.Xdot).reshape(-1)))
 
     def damping_jacobian(self, s, h):
         """d(residual)/dz of the damping forces, to the first order of the step (the velocities at
