@@ -85,6 +85,10 @@ def test_simulate_energy_momentum_scheme(tmp_path, capsys):
     assert main(["simulate", hinged, "--t-end", "0.01", "--scheme", "energy-momentum"]) == 2
     assert "hinges" in capsys.readouterr().err
     assert main(["simulate", case, "--t-end", "0.1", "--scheme", "newmark"]) == 2
+    from flexwing.analysis.transient import SCHEMES
+    from flexwing.commands import transient as command
+
+    assert command.SCHEMES == SCHEMES  # the command line names the analysis's schemes, default first
 
 
 def test_simulate_that_fails_exits_3_with_time_residual_and_cause(tmp_path, capsys, monkeypatch):

@@ -346,7 +346,7 @@ def simulate(
     resume: bool = False,
     controls: dict | None = None,
     trim=None,
-    scheme: str = "generalised-alpha",
+    scheme: str = GENERALISED_ALPHA,
 ) -> TimeHistory:
     """March the wing of ``case`` in time at ``speed`` (m/s) from 0 to ``t_end`` (s), step ``dt``.
 

@@ -26,10 +26,10 @@ PERTURBATION_LIMITS = {"tip-velocity": (100.0, "m/s"), "tip-twist-deg": (90.0, "
 ORBITS = Bounds(1, 1000, integer=True)
 STEPS_PER_PERIOD = Bounds(16, 1024, integer=True)
 ARC_STEP_DEG = Bounds(0.0, 30.0, low_open=True, unit="deg")
-#: options of the time-marching sweep and of the continuation, with their defaults
 #: the schemes of :data:`flexwing.analysis.transient.SCHEMES` (named here to keep the analyses out
 #: of the command line's start-up), the default first
 SCHEMES = ("generalised-alpha", "energy-momentum")
+#: options of the time-marching sweep and of the continuation, with their defaults
 MARCHING_OPTIONS = {"t_end": 3.0, "dt": 1e-3, "direction": "up-down", "window": 0.4}
 CONTINUATION_OPTIONS = {"max_orbits": 20, "steps_per_period": 48, "first_step_deg": 0.5, "max_step_deg": 6.0}
 PERTURB_HELP = ("initial perturbation: tip-velocity=M/S (|v| <= 100), tip-displacement=M (|d| <= the span), "
@@ -188,7 +188,7 @@ def _excitation(args):
 def _options(args):
     from flexwing.solvers.integrator import IntegratorOptions
 
-    if args.rho_inf is not None and getattr(args, "scheme", SCHEMES[0]) != SCHEMES[0]:
+    if args.rho_inf is not None and args.scheme != SCHEMES[0]:
         raise InputError("--rho-inf", f"sets the dissipation of the generalised-alpha scheme; the {args.scheme} "
                          "scheme has none", value=args.rho_inf)
     return IntegratorOptions() if args.rho_inf is None else IntegratorOptions(rho_inf=args.rho_inf)

@@ -41,10 +41,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from flexwing.structure.beam import E2, _kernel_ends
 from flexwing.structure.mesh import BeamModel
 from flexwing.structure.rotations import cross, matTvec, matvec, quat_sqrt, quat_to_matrix, rotvec_from_quat
 
-E2 = np.array([0.0, 1.0, 0.0])
 #: below this size of the (scaled) invariant increment the midpoint gradient is the discrete
 #: gradient: the correction it leaves out is of order |dpi|^3 of the energy
 SMALL_INCREMENT = 1e-8
@@ -65,8 +65,8 @@ def mass_centres(beam: BeamModel) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _ends(beam: BeamModel):
-    conn = np.asarray(beam.conn, int)
-    return conn[:, 0], conn[:, 1]
+    """The first and second node of every element (the index arrays the beam kernels keep)."""
+    return _kernel_ends(beam)[:2]
 
 
 def invariants(beam: BeamModel, R: np.ndarray, xc: np.ndarray) -> np.ndarray:
