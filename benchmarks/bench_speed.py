@@ -60,8 +60,14 @@ def _row(name, times, unit, anchor, scale=1.0, note=""):
 
 
 def _process(args, n):
+    """CPU times of n runs of a command, as from a user's shell: the kernels' choice left to the
+    command, and Python's bytecode cache used (an installed package has it; a shell with
+    PYTHONDONTWRITEBYTECODE set would recompile the source of every module at each start, about
+    0.1 s); one run first, untimed, writes that cache."""
     cmd = [sys.executable, *args] if args[0] == "-c" else [sys.executable, "-m", "flexwing", *args]
-    env = {k: v for k, v in os.environ.items() if not k.startswith("FLEXWING_KERNELS")}  # as from a shell
+    env = {k: v for k, v in os.environ.items() if not k.startswith("FLEXWING_KERNELS")
+           and k not in ("PYTHONDONTWRITEBYTECODE", "FLEXWING_BLAS_PINNED")}
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
     return _repeat(lambda: subprocess.run(cmd, check=True, capture_output=True, env=env), n)
 
 

@@ -91,7 +91,13 @@ def _kernels_for(args):
 
 def main(argv: list[str] | None = None) -> int:
     from flexwing.errors import FlexwingError
+    from flexwing.threads import pin_blas_threads
 
+    try:  # before numpy loads: its BLAS starts with one thread (see blas_threads below)
+        pin_blas_threads(1)
+    except FlexwingError as exc:
+        print(f"flexwing: error: {exc}", file=sys.stderr)
+        return exc.exit_code
     parser = build_parser()
     try:  # an argument that cannot be read (or out of its range): exit code 2, checked before any work
         args = parser.parse_args(argv)

@@ -15,6 +15,8 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
+from flexwing.threads import PINNED, thread_count
+
 H = 1e-30
 _COLOURINGS: dict = {}  # pattern -> ColouredPattern
 
@@ -148,10 +150,13 @@ def blas_threads(n: int | None = 1):
     n = os.environ.get("FLEXWING_BLAS_THREADS", n)
     if n is None:
         return contextlib.nullcontext()
+    n = thread_count(n)
+    if os.environ.get(PINNED) == str(n):  # the pools started with n threads (pin_blas_threads)
+        return contextlib.nullcontext()
     import scipy.linalg  # noqa: F401  (load scipy's own BLAS, if it carries one, so it is limited too)
     from threadpoolctl import threadpool_limits
 
-    return threadpool_limits(int(n))
+    return threadpool_limits(n)
 
 
 def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
