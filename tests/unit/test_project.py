@@ -41,5 +41,16 @@ def test_a_static_command_loads_only_what_it_uses(tmp_path):
 def test_ci_runs_the_slow_tier_in_a_step_of_its_own():
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert "python -m pytest -q -m slow" in ci
-    pyproject = (ROOT / "pyproject.toml").read_text()
-    assert "addopts = \"-ra -m 'not slow'\"" in pyproject  # the default tier leaves the slow runs out
+    import tomllib
+
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    addopts = pyproject["tool"]["pytest"]["ini_options"]["addopts"]
+    assert "-m 'not slow'" in addopts  # the default tier leaves the slow runs out
+
+
+def test_the_tests_run_on_every_core_with_the_plugin_the_test_extra_installs():
+    import tomllib
+
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert "-n auto" in pyproject["tool"]["pytest"]["ini_options"]["addopts"]
+    assert any(r.startswith("pytest-xdist") for r in pyproject["project"]["optional-dependencies"]["test"])
