@@ -35,7 +35,7 @@ from flexwing.results.history import InitialCondition, TimeHistory, section_twis
 from flexwing.model import Case
 from flexwing.numerics import blas_threads
 from flexwing.solvers.integrator import GeneralisedAlpha, IntegratorOptions, StepFailure, StepState
-from flexwing.structure.beam import BeamState, nodal_inertia, strain_energy
+from flexwing.structure.beam import BeamState, nodal_inertia, strain_energy, weight_moments
 from flexwing.structure.mesh import BeamModel, build_beam
 from flexwing.system.dynamics import Dynamics
 from flexwing.system.inputs import Flow, RootPitch, SpeedRamp
@@ -54,7 +54,8 @@ def mechanical_energy(beam: BeamModel, x: np.ndarray, p: np.ndarray, v: np.ndarr
     """Kinetic + strain (+ gravity potential) energy of one state; ``v`` nodal (n_node, 6).
 
     T = sum 1/2 m |u|^2 + u . (omega x S) + 1/2 omega . J omega over the nodal bodies; gravity
-    potential -g . (m x + S).
+    potential -g . (m x + S) (the first moments of the weight, ``beam.S``, where a corrected
+    lumped inertia has its own kinetic ones).
     """
     st = BeamState(np.asarray(x, float), np.asarray(p, float))
     S, J = nodal_inertia(beam, st)
@@ -69,7 +70,7 @@ def mechanical_energy(beam: BeamModel, x: np.ndarray, p: np.ndarray, v: np.ndarr
     E = T + float(np.real(strain_energy(beam, st)))
     if gravity is not None:
         g = np.asarray(gravity, float)
-        E -= float(np.sum(beam.mass * (st.x @ g)) + np.sum(S @ g))
+        E -= float(np.sum(beam.mass * (st.x @ g)) + np.sum(weight_moments(beam, st) @ g))
     return float(E)
 
 

@@ -58,8 +58,10 @@ class Member:
     keypoint); ``aero`` says whether it carries aerodynamic strips; ``airfoil`` (None: the case's
     ``aero.airfoil``) is the airfoil of its strips unless a station names its own.  ``inertia``
     is how its elements carry their distributed inertia: ``"lumped"`` (rigid bodies at the nodes),
-    ``"consistent"`` or ``"cubic"`` (the centre-of-mass line interpolated linearly or by cubic
-    Hermite polynomials between the nodes, :mod:`flexwing.structure.inertia`)."""
+    ``"lumped-corrected"`` (the same bodies with the trapezoidal rule's end correction,
+    :func:`flexwing.structure.mesh.half_element_arm`), ``"consistent"`` or ``"cubic"`` (the
+    centre-of-mass line interpolated linearly or by cubic Hermite polynomials between the nodes,
+    :mod:`flexwing.structure.inertia`)."""
 
     name: str
     reference_line: tuple[Vec3, ...]

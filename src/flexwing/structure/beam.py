@@ -259,12 +259,18 @@ def strain_energy(beam: BeamModel, state: BeamState) -> complex:
 
 
 def nodal_inertia(beam: BeamModel, state: BeamState):
-    """Current first moments and inertia tensors of the lumped nodal bodies (global axes); with
-    consistent or cubic elements those of the lumped model, which gravity acts on."""
+    """Current first moments and inertia tensors of the lumped nodal bodies (global axes), those
+    of their kinetic energy (``beam.kinetic_S``; gravity acts on ``beam.S``, :func:`weight_moments`);
+    with consistent or cubic elements those of the lumped model, which gravity acts on."""
     R = state.rotation()
-    S = matvec(R, beam.S)
+    S = matvec(R, beam.kinetic_S)
     J = R @ beam.J @ np.swapaxes(R, -1, -2)
     return S, J
+
+
+def weight_moments(beam: BeamModel, state: BeamState):
+    """The current first moments gravity acts on (global axes): ``beam.S``, turned by the nodes."""
+    return matvec(state.rotation(), beam.S)
 
 
 def inertia_forces(beam: BeamModel, state: BeamState, g: np.ndarray, v_n: np.ndarray, vd_n: np.ndarray) -> np.ndarray:
@@ -283,13 +289,18 @@ def inertia_forces(beam: BeamModel, state: BeamState, g: np.ndarray, v_n: np.nda
 
     S0, J0, mass = _inertia_arrays(beam)
     out = K.inertia_forces(flat(p, 4), S0, J0, mass, np.ascontiguousarray(g, float), flat(v_n, 6), flat(vd_n, 6))
-    return out.reshape(batch + (N, 6))
+    out = out.reshape(batch + (N, 6))
+    if beam.S_kinetic is not None and np.any(g):  # the kernel's weight acted on the kinetic S
+        dS = matvec(quat_to_matrix(p), beam.S_kinetic - beam.S)
+        out[..., 3:] += cross(dS, np.broadcast_to(g, dS.shape))
+    return out
 
 
 def _inertia_arrays(beam: BeamModel):
+    """(kinetic first moments, inertia tensors, masses) of the nodal bodies, for the kernels."""
     got = beam.__dict__.get("_kernel_inertia")
     if got is None:
-        got = (np.ascontiguousarray(beam.S, float), np.ascontiguousarray(beam.J, float),
+        got = (np.ascontiguousarray(beam.kinetic_S, float), np.ascontiguousarray(beam.J, float),
                np.ascontiguousarray(beam.mass, float))
         object.__setattr__(beam, "_kernel_inertia", got)
     return got
@@ -302,7 +313,8 @@ def external_forces(beam: BeamModel, state: BeamState, *, gravity_scale: float =
         g = gravity_scale * beam.gravity
         K = compiled.kernels("structure")
         if K is not None:
-            S0, _, mass = _inertia_arrays(beam)
+            _, _, mass = _inertia_arrays(beam)
+            S0 = np.ascontiguousarray(beam.S, float)  # the weight's (not the kinetic) first moments
             p = np.ascontiguousarray(state.p, dtype=f.dtype)
             f = f + K.gravity_forces(p.reshape((-1,) + p.shape[-2:]), S0, mass,
                                      np.asarray(g, float)).reshape(p.shape[:-1] + (6,))

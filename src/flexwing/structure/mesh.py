@@ -98,6 +98,14 @@ class BeamModel:
     pitch_center: np.ndarray = None  # (3,) the point the root angle of attack turns the structure about
     #: the inertia of consistent elements (None: every element lumped, the bodies mass, S, J above)
     consistent: ConsistentInertia = None
+    #: (n_node, 3) the first moments of the bodies in their kinetic energy where they differ from
+    #: ``S`` (the one gravity acts on): ``lumped-corrected`` members (:func:`half_element_arm`)
+    S_kinetic: np.ndarray = None
+
+    @property
+    def kinetic_S(self) -> np.ndarray:
+        """The first moments of the lumped bodies in the kinetic energy (reference, global axes)."""
+        return self.S if self.S_kinetic is None else self.S_kinetic
 
     @property
     def n_node(self) -> int:
@@ -368,8 +376,10 @@ def build_beam(case: Case) -> BeamModel:
     E_quat = matrix_to_quat(E)
 
     # ---- lumped inertia: each half element is a rigid body attached to its node
+    arm = half_element_arm([case.members[k].inertia for k in elem_member])
     mass = np.zeros(n_node)
     S = np.zeros((n_node, 3))
+    dS = np.zeros((n_node, 3))
     J = np.zeros((n_node, 3, 3))
     mu = props["mass"]
     d = chord_sign * (props["mass_axis"] - props["elastic_axis"]) * props["chord"]  # along e1
@@ -385,6 +395,8 @@ def build_beam(case: Case) -> BeamModel:
         m_half = mu * half
         s_mat = np.zeros((eta_mid.size, 3))
         s_mat[:, 0] = m_half * d
+        # the corrected bodies' first moment along the element, toward its middle (kinetic only)
+        np.add.at(dS, nodes, E[:, :, 1] * ((1.0 if side == 0 else -1.0) * arm * m_half * L0)[:, None])
         # rotary inertia of the half element about the node, about the two bending axes
         J_mat = J_sec * half[:, None, None]
         J_mat[:, 0, 0] += m_half * half**2 / 3
@@ -427,7 +439,7 @@ def build_beam(case: Case) -> BeamModel:
     return BeamModel(
         X0=X, eta=node_eta, conn=conn, L0=L0, E=E, E_quat=E_quat, C=C,
         chord=props["chord"], elastic_axis=props["elastic_axis"], aero_center=props["aero_center"],
-        mass=mass, S=S, J=J,
+        mass=mass, S=S, J=J, S_kinetic=S + dS if np.any(arm) else None,
         gravity=_gravity(case.flight),
         load_node=np.array(ln, int), load_force=np.array(lf, float).reshape(-1, 3),
         load_moment=np.array(lm, float).reshape(-1, 3), load_follower=np.array(lfol, bool),
@@ -437,15 +449,43 @@ def build_beam(case: Case) -> BeamModel:
     )
 
 
+#: the inertia kinds lumped at the nodes, and the spanwise distance from its node of the centre
+#: of mass of each half element's body, in element lengths (:func:`half_element_arm`)
+LUMPED_ARMS = {"lumped": 0.0, "lumped-corrected": 1.0 / 6.0}
+
+
+def half_element_arm(kinds) -> np.ndarray:
+    """For each element (its member's ``inertia``), where its half bodies have their centre of
+    mass along the element, from their node toward the element's middle, in element lengths.
+
+    ``lumped``: at the node (0).  ``lumped-corrected``: at L/6, the end correction of the
+    trapezoidal rule.  The lumped kinetic energy of the translations is the trapezoidal rule
+    over each element, int_0^L mu |v|^2 ds ~ L/2 mu (|v_1|^2 + |v_2|^2); the corrected
+    (Euler-Maclaurin) rule, exact for cubics, subtracts L^2/12 [d/ds mu |v|^2]_1^2, and with
+    d v/ds = omega x t at a node (the shear-rigid limit) that is the kinetic energy
+    v . (omega x S) of a first moment S = +-mu L^2/12 t = m_half (L/6) t at each node.  Inside a
+    uniform chain the two first moments at a node cancel, and the rotary inertia m_half (L/2)^2/3
+    of the half elements cancels the one-point stiffness's own (kh)^2/24 in the bending
+    frequencies; the correction removes what is left, at the free ends: the bending frequencies
+    converge as h^4 (docs/theory.md, Accuracy).  Torsion and extension keep their h^2.
+
+    The correction is of the kinetic energy only (``BeamModel.S_kinetic``): gravity still does its
+    work on the lumped forces, which is exact for the element's linear displacements (and makes
+    the tip deflection of a uniform cantilever under its weight exact at the nodes); the
+    equilibria are those of ``lumped``, and an equilibrium is at rest in the equations of motion."""
+    return np.array([LUMPED_ARMS.get(k, 0.0) for k in kinds], float)
+
+
 def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_node: int,
                         store_bodies, mass, S) -> ConsistentInertia | None:
     """The inertia of the members with ``inertia = "consistent"`` (:mod:`flexwing.structure.inertia`),
     None if every member is lumped.  ``d`` is each element's centre-of-mass offset along its e1,
     ``J_sec`` its section inertia per unit length about the reference line (element frame)."""
     kind = [case.members[k].inertia for k in elem_member]
-    is_c = np.array([k != "lumped" for k in kind], bool)
+    is_c = np.array([k not in LUMPED_ARMS for k in kind], bool)
     if not is_c.any():
         return None
+    arm = half_element_arm(kind)
     node_mass = np.zeros(n_node)
     node_S = np.zeros((n_node, 3))
     node_J = np.zeros((n_node, 3, 3))
@@ -459,6 +499,7 @@ def _consistent_inertia(case: Case, conn, elem_member, E, L0, mu, d, J_sec, n_no
         m_half = np.where(is_c, 0.0, mu * half)
         s_mat = np.zeros((conn.shape[0], 3))
         s_mat[:, 0] = m_half * d
+        s_mat[:, 1] = (1.0 if side == 0 else -1.0) * arm * m_half * L0  # lumped-corrected elements
         J_mat = np.where(is_c[:, None, None], J_c, J_sec) * half[:, None, None]
         J_mat[:, 0, 0] += m_half * half**2 / 3
         J_mat[:, 2, 2] += m_half * half**2 / 3

@@ -59,6 +59,8 @@ def check_supported(residual) -> None:
         why = "the structure has hinges"
     elif beam.consistent is not None:
         why = "the elements have consistent or cubic inertia"
+    elif beam.S_kinetic is not None:
+        why = "the elements have corrected lumped inertia (their weight acts on other first moments)"
     elif residual.linear:
         why = "the structure is linear"
     elif residual.strips is not None and residual.strips.apparent_mass:

@@ -30,12 +30,14 @@ from flexwing.structure import kernels as K
 @jit
 def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
                   free, fixed, x_fixed, br_start, br_ptr, br_elem, br_node, br_row,
-                  n1, n2, Eq, L0, C, S0, J0, mass, g, damp, has_damp,
+                  n1, n2, Eq, L0, C, S0, J0, mass, dW, g, damp, has_damp,
                   model, s_elem, s_n1, s_n2, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
                   Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc):
     """(r, x, p, v1, vd1, a1, X1, Xd1, b1, root load (6,), CL, CD, CM, alpha_34) of a step.
 
-    ``coef`` = (beta, gamma, alpha_m, alpha_f); ``model`` 0: no strips, 2: Wagner, 4: Risø."""
+    ``coef`` = (beta, gamma, alpha_m, alpha_f); ``model`` 0: no strips, 2: Wagner, 4: Risø.
+    ``S0`` are the bodies' kinetic first moments and ``dW`` (n_node, 3) what the weight's differ by
+    (``S - S_kinetic`` of corrected lumped inertia; (0, 3): none)."""
     be, ga, am, af = coef[0], coef[1], coef[2], coef[3]
     F = free.shape[0]
     N = x_n.shape[0]
@@ -106,6 +108,11 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
     # forces
     _, _, _, f = K.element_forces(x, L1, Lm, psi_e, n1, n2, L0, C, N)
     fin = K.inertia_forces(p, S0, J0, mass, g, vn, vdn)
+    if dW.shape[0]:  # the weight on its own first moments: minus the moment (S - S_kinetic) x g
+        gw = K.gravity_forces(p, dW, np.zeros(N), g)
+        for n in range(N):
+            for a in range(3, 6):
+                fin[0, n, a] -= gw[0, n, a]
     rn = f[0] + fin[0]
     CL = np.zeros(S)
     CD = np.zeros(S)

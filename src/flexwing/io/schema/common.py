@@ -18,9 +18,11 @@ BUILTIN_AIRFOILS = ("naca0012", "naca0012_re5e6", "naca0018", "naca6315", "flat_
 #: aerodynamic models (``[aero] model``)
 AERO_MODELS = ("riso", "wagner", "quasi-steady", "steady")
 #: how a member's elements carry their inertia (``[wing] inertia``, ``[[member]] inertia``)
-INERTIA_MODELS = ("lumped", "consistent", "cubic")
+INERTIA_MODELS = ("lumped", "lumped-corrected", "consistent", "cubic")
 INERTIA_DESCRIPTION = (
-    "inertia of the beam elements: lumped (each half element a rigid body at its node), consistent (the velocity "
+    "inertia of the beam elements: lumped (each half element a rigid body at its node), lumped-corrected (the same "
+    "bodies with the end correction of the trapezoidal rule: their centre of mass a sixth of the element from the "
+    "node; bending frequencies converge as h^4 instead of h^2, at the same cost), consistent (the velocity "
     "of the centre-of-mass line interpolated linearly between the nodes) or cubic (the reference line by cubic "
     "Hermite polynomials of its nodal positions and tangents, the offset linearly); the section rotary inertia "
     "about the centre of mass stays at the nodes; see docs/theory.md for accuracy and cost")
@@ -30,7 +32,7 @@ def check_inertia(value):
     """``inertia``: one of :data:`INERTIA_MODELS`."""
     if isinstance(value, str) and value not in INERTIA_MODELS:
         raise problem("must be one of " + ", ".join(INERTIA_MODELS), value=value,
-                      hint=did_you_mean(value, INERTIA_MODELS) or "lumped | consistent | cubic")
+                      hint=did_you_mean(value, INERTIA_MODELS) or " | ".join(INERTIA_MODELS))
     return value
 
 

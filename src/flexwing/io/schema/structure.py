@@ -25,8 +25,8 @@ class MemberTable(Table):
     aero: bool = key("true: the member carries aerodynamic strips; false: structure only (a boom, a pod)", True)
     airfoil: Optional[str] = key("airfoil of the member's strips: built-in name or polar file", None,
                                  default_text="[aero] airfoil", allowed_text="a built-in name or an existing file")
-    inertia: Literal["lumped", "consistent", "cubic"] = key(INERTIA_DESCRIPTION, "lumped",
-                                                    allowed_text=" | ".join(INERTIA_MODELS))
+    inertia: Literal["lumped", "lumped-corrected", "consistent", "cubic"] = key(
+        INERTIA_DESCRIPTION, "lumped", allowed_text=" | ".join(INERTIA_MODELS))
     section: Optional[SectionTable] = key("uniform section of the member (or [[member.sections]])", None)
     sections: Optional[Annotated[list[StationTable], Field(min_length=2)]] = key(
         "section stations along the member (or [member.section])", None)

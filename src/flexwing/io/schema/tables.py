@@ -29,8 +29,8 @@ class WingTable(Table):
         "(swept, kinked or curved wings); instead of span", None, unit="m",
         default_text="(give span or reference_line)", allowed_text="at least 2 points, no zero-length segment")
     elements: int = key("number of beam elements along the reference line", ge=1)
-    inertia: Literal["lumped", "consistent", "cubic"] = key(INERTIA_DESCRIPTION, "lumped",
-                                                    allowed_text=" | ".join(INERTIA_MODELS))
+    inertia: Literal["lumped", "lumped-corrected", "consistent", "cubic"] = key(
+        INERTIA_DESCRIPTION, "lumped", allowed_text=" | ".join(INERTIA_MODELS))
 
     _inertia = field_validator("inertia", mode="before")(classmethod(lambda cls, v: check_inertia(v)))
 
