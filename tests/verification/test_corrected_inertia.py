@@ -167,3 +167,28 @@ def test_the_case_file_key_takes_it():
     assert case.members[0].inertia == KIND
     assert build_beam(case).S_kinetic is not None
     assert build_beam(load_case("tang_dowell")).S_kinetic is None
+
+
+def test_a_whole_aircraft_of_joined_members_gains_the_same_on_its_bending_modes():
+    """The HALE aircraft (shipped case ``hale``: two wings, a boom and two tails joined, free):
+    its eight lowest elastic modes at the shipped mesh against the same model with four times the
+    elements.  Each element carries its own correction, so joints and free ends of any member
+    are treated alike.  Measured: the flap and lag modes err by 0.22-1.04 % with lumped bodies and
+    by 0.024-0.11 % corrected; the twist modes are the same with either (h^2, 0.04 %).  Modes
+    whose shapes mix bending with the members' twist keep an h^2 part (the error halves as h^2
+    from this mesh on), hence the bound 0.15 %, not the single wing's h^4."""
+    from flexwing.io.case_file import load_case
+
+    case = load_case("hale")
+
+    def elastic(kind, k):
+        c = replace(case, members=tuple(replace(m, inertia=kind, elements=m.elements * k) for m in case.members))
+        r = solve_modes(c, n=14)
+        return r.frequencies_hz[6:14], [m.kind for m in r.modes[6:14]]
+
+    ref, kinds = elastic(KIND, 4)
+    err = {kind: np.abs(elastic(kind, 1)[0] / ref - 1) for kind in ("lumped", KIND)}
+    bending = np.array([k in ("flap", "lag") for k in kinds])
+    assert bending.sum() >= 5, kinds
+    assert np.all(err[KIND][bending] < 1.5e-3), err[KIND]
+    assert np.all(err["lumped"][bending] > 2e-3), err["lumped"]
