@@ -152,12 +152,35 @@ def test_compiled_time_marching_gives_the_numpy_history(gravity):
     assert np.allclose(runs[True], runs[False], rtol=0, atol=1e-10)
 
 
-def test_the_energy_momentum_scheme_refuses_it_naming_the_scheme():
-    from flexwing.analysis.transient import simulate
+def test_the_energy_momentum_scheme_keeps_the_energy_with_the_weight_on_its_own_first_moments():
+    """A large release under gravity (tip store, centre of mass 0.05 c aft, in vacuo, undamped):
+    the energy with the weight's potential on ``beam.S`` is kept to the Newton tolerance: the
+    scheme's weight acts at the weight's centre, an offset (S - S_kinetic)/m from the mass centre,
+    its moment taken with the step's mean rotation, exact for the Cayley step.  Measured 8.3e-10 of
+    the largest energy over 120 steps (the plain lumped bodies on the same case: 1.9e-9), hence
+    1e-8; with the weight at the kinetic mass centres instead the energy drifts by 3.3e-2 as the
+    nodes turn.  Generalised-alpha (rho_inf = 0.9) on the same model gives the same motion within
+    3.2e-7 m (4.8e-4 m with that wrong weight), hence 2e-6 m, of a 0.045 m release."""
+    from flexwing.analysis.transient import mechanical_energy, simulate
+    from flexwing.solvers.integrator import IntegratorOptions
 
-    case = with_inertia(tang_dowell(n=6), KIND)
-    with pytest.raises(InputError, match="scheme.*corrected lumped"):
-        simulate(case, speed=0.0, t_end=0.01, dt=1e-3, aerodynamics=False, scheme="energy-momentum")
+    g = 9.80665
+    case = with_inertia(tang_dowell(n=6, store=True, gravity=g), KIND)
+    case = replace(case, members=tuple(replace(m, sections=tuple(replace(s, mass_axis=0.45) for s in m.sections))
+                                       for m in case.members))
+    kw = dict(t_end=0.3, dt=2.5e-3, perturbation=f"tip-displacement={0.1 * TD_SPAN}", aerodynamics=False,
+              damping=False)
+    em = simulate(case, scheme="energy-momentum", options=IntegratorOptions(tolerance=1e-11), **kw)
+    assert em.converged, em.message
+    E = np.array([mechanical_energy(em.beam, x, p, v, gravity=em.beam.gravity)
+                  for x, p, v in zip(em.positions, em.rotations, em.velocities)])
+    T = np.array([mechanical_energy(em.beam, x, p, v) - mechanical_energy(em.beam, x, p, 0 * v)
+                  for x, p, v in zip(em.positions, em.rotations, em.velocities)])
+    assert T.max() > 0.01 * np.abs(E).max()  # it moves
+    assert (E.max() - E.min()) / np.abs(E).max() < 1e-8
+    ga = simulate(case, options=IntegratorOptions(rho_inf=0.9), **kw)
+    assert ga.converged
+    assert np.abs(np.asarray(ga.positions) - np.asarray(em.positions)).max() < 2e-6
 
 
 def test_the_case_file_key_takes_it():

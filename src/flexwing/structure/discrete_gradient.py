@@ -54,11 +54,13 @@ GRADIENT_STEP = 3e-3
 
 def mass_centres(beam: BeamModel) -> tuple[np.ndarray, np.ndarray]:
     """(r, J_c): every nodal body's mass-centre offset ``S / m`` (n_node, 3) and its inertia tensor
-    about its mass centre (n_node, 3, 3), reference axes (parallel-axis theorem)."""
+    about its mass centre (n_node, 3, 3), reference axes (parallel-axis theorem): the centres of
+    the kinetic energy (``beam.kinetic_S``; the weight's may differ, ``beam.S``)."""
     m = beam.mass
     has_mass = m > 0
-    r = np.zeros_like(beam.S)
-    r[has_mass] = beam.S[has_mass] / m[has_mass, None]
+    S = beam.kinetic_S
+    r = np.zeros_like(S)
+    r[has_mass] = S[has_mass] / m[has_mass, None]
     rr = np.einsum("ni,ni->n", r, r)
     Jc = beam.J - m[:, None, None] * (rr[:, None, None] * np.eye(3) - r[:, :, None] * r[:, None, :])
     return r, Jc

@@ -16,7 +16,9 @@ Gonzalez 1996 for the elastic forces, :mod:`flexwing.structure.discrete_gradient
 
 with [f_V, m_V] the strain energy's discrete gradient over the step (conjugate to dx_c and c), and
 [f_c, m_c] the other loads, taken at the midpoint of the step and carried to the mass centre: gravity
-m g (exact: its potential is linear in x_c), the point loads, thrust and air loads of the midpoint
+m g (exact: its potential is linear in x_c; where the weight's centre is at an offset d from the
+mass centre, corrected lumped inertia, also its moment (R_n + R_n+1)/2 d x m g, exact as well:
+the Cayley step has R_n+1 - R_n = hat(c) (R_n + R_n+1)/2), the point loads, thrust and air loads of the midpoint
 configuration (positions (x_n + x_n+1)/2, rotations halfway, velocities averaged, lag states
 averaged, time t_n + h/2) with the moment of each force about the mass centre, and the structural
 damping of the averaged velocities.  The lag states follow the implicit midpoint rule,
@@ -59,13 +61,11 @@ def check_supported(residual) -> None:
         why = "the structure has hinges"
     elif beam.consistent is not None:
         why = "the elements have consistent or cubic inertia"
-    elif beam.S_kinetic is not None:
-        why = "the elements have corrected lumped inertia (their weight acts on other first moments)"
     elif residual.linear:
         why = "the structure is linear"
     elif residual.strips is not None and residual.strips.apparent_mass:
         why = "the aerodynamic model has apparent mass"
-    elif np.any((beam.mass <= 0) & np.any(beam.S != 0, axis=1)):
+    elif np.any((beam.mass <= 0) & np.any((beam.S != 0) | (beam.kinetic_S != 0), axis=1)):
         why = "a node without mass has a first moment of mass"
     if why is not None:
         raise InputError("scheme", f"the energy-momentum scheme marches lumped nodal bodies without hinges, "
@@ -91,6 +91,10 @@ class EnergyMomentumSystem:
         self.weights = self.dynamics.weights
         self.damping = residual.damping
         self.r, self.Jc = mass_centres(self.beam)
+        # where the weight's first moments differ from the kinetic ones (corrected lumped inertia):
+        # the weight m g acts at an offset (S - S_kinetic) / m from the mass centre
+        dW = None if self.beam.S_kinetic is None else self.beam.S - self.beam.S_kinetic
+        self.weight_offset = dW if dW is not None and np.any(residual.g) else None
         self._nX = int(np.prod(self.X_shape)) if self.X_shape[1] else 0
 
     # what the consistent start and the diagnostics take from the generalised-alpha system
@@ -228,6 +232,9 @@ class EnergyMomentumSystem:
         rm = matvec(0.5 * (R0 + R1), self.r)  # the mass centre's offset of the step (exact work)
         r_x = r_x - f[..., free, :3]
         r_t = r_t - f[..., free, 3:] - cross(f[..., free, :3], rm[..., free, :])
+        if self.weight_offset is not None:  # the weight's moment about the mass centre, of the step
+            dW = matvec(0.5 * (R0[free] + R1[..., free, :, :]), self.weight_offset[free])
+            r_t = r_t - cross(dW, np.broadcast_to(res.g, dW.shape))
         rows = matTvec(R0[free][:, None], np.stack((r_x, r_t), axis=-2))  # into each node's frame at t_n
         return np.concatenate((rows.reshape(batch + (-1,)), r_X), axis=-1)
 
