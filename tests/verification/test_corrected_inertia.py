@@ -39,7 +39,6 @@ from factories import TD, TD_SPAN, beam_case, tang_dowell
 from flexwing import compiled
 from flexwing.analysis.modal import solve_modes
 from flexwing.analysis.static import solve_static
-from flexwing.errors import InputError
 from flexwing.model import Member, Section, clamped_wing
 from flexwing.structure.beam import BeamState
 from flexwing.structure.mesh import build_beam
