@@ -201,7 +201,21 @@ class _Tangent:
         import scipy.linalg as sla
 
         self._lu = sla.lu_factor(J, check_finite=False)
-        self.solve = lambda r: sla.lu_solve(self._lu, r, check_finite=False)
+        lu, piv = self._lu
+        getrs, = sla.get_lapack_funcs(("getrs",), (lu,))
+
+        def solve(r):
+            # LAPACK's getrs on the factors, as scipy.linalg.lu_solve calls it (the same solution
+            # to the last bit) without that wrapper's checks, a fifth of a small step's time
+            r = np.asarray(r)
+            if r.dtype != lu.dtype or r.shape[:1] != lu.shape[:1] or not r.size:
+                return sla.lu_solve(self._lu, r, check_finite=False)
+            x, info = getrs(lu, piv, r, trans=0, overwrite_b=False)
+            if info != 0:
+                raise ValueError(f"illegal value in argument {-info} of getrs")
+            return x
+
+        self.solve = solve
 
 
 class GeneralisedAlpha:
