@@ -118,6 +118,8 @@ def main():
     rows.append(_row("60-speed nonlinear flutter sweep, TD + store, 20 el.",
                      _repeat(lambda: flutter_sweep(case, U, approach="nonlinear"), 3), "s", "goal < 0.5 s", 1.0, fs))
 
+    rows += _accuracy_rows()
+
     # whole processes
     rows.append(_row("process: flexwing static tang_dowell_store", _process(["static", "tang_dowell_store", "--json"], 5),
                      "s", "BeamDyn driver 0.22 s"))
@@ -142,6 +144,35 @@ def main():
                          unit="s", anchor="", note="FLEXWING_KERNELS=numba, empty cache"))
         rows.append(dict(benchmark="  the same, first call after an install, default", value=t_auto, spread="",
                          unit="s", anchor="", note="numpy code while the cache is filled"))
+    return rows
+
+
+def _accuracy_rows():
+    """The third flap mode of the Tang & Dowell wing without store at 20 elements, by inertia,
+    against the element's own converged limit (Richardson from 80 and 160 lumped elements), and
+    the time of 10 modes with it (a tree without an inertia kind leaves its row out)."""
+    from flexwing.analysis.modal import solve_modes
+    from flexwing.errors import InputError
+    from flexwing.io.case_file import load_case, set_case_value
+
+    base = load_case("tang_dowell")
+
+    def flap3(n, kind="lumped"):
+        case = set_case_value(set_case_value(base, "wing.elements", n), "wing.inertia", kind)
+        return case, solve_modes(case, n=8, undeformed=True).first("flap", 3).frequency_hz
+
+    limit = (4 * flap3(160)[1] - flap3(80)[1]) / 3
+    rows = []
+    for kind in ("lumped", "lumped-corrected"):
+        try:
+            case, f = flap3(20, kind)
+        except InputError:
+            continue
+        times = _repeat(lambda: solve_modes(case, n=10, undeformed=True), 9)
+        rows.append(dict(benchmark=f"third flap mode, TD without store, 20 el., {kind}: error",
+                         value=100 * (f / limit - 1), spread="", unit="%", anchor="target within 0.1 %",
+                         note=f"{f:.4f} Hz against {limit:.4f} Hz"))
+        rows.append(_row(f"  10 modes with it", times, "ms", "", 1e3))
     return rows
 
 
