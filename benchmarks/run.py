@@ -143,7 +143,8 @@ def _compare(f, baseline: str) -> None:
             r["before"] = float(b["value"])
             r["before spread"] = b.get("spread", "")
             rate = "/s" in str(r.get("unit", ""))
-            if r["value"] and b["value"]:
+            timed = rate or str(r.get("unit", "")) in ("s", "ms", "us")  # an error in % is no speed
+            if timed and r["value"] and b["value"]:
                 r["speed-up"] = f"{(r['value'] / b['value'] if rate else b['value'] / r['value']):.2f}x"
         rows.append(r)
     print(f"\n== {f.stem} (baseline: {baseline}) ==")
