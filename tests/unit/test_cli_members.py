@@ -97,3 +97,12 @@ def test_vtk_and_plots_follow_the_topology(tmp_path, capsys):
     np.testing.assert_allclose(np.linalg.norm(corners[:, 1] - corners[:, 0], axis=1), beam.chord, rtol=1e-12)
     assert (tmp_path / "s.png").stat().st_size > 10_000
     assert main(["modes", CASE, "--n", "4", "--plot", str(tmp_path / "m.png")]) == 0
+
+
+def test_check_names_an_inertia_other_than_the_default(capsys):
+    assert main(["check", "tang_dowell", "--set", "wing.inertia=lumped-corrected"]) == 0
+    assert "20 elements, lumped-corrected inertia" in capsys.readouterr().out
+    assert main(["check", "tang_dowell"]) == 0
+    assert "inertia" not in capsys.readouterr().out
+    doc = _json(capsys, ["check", "tang_dowell", "--json"])
+    assert doc["members"][0]["inertia"] == "lumped"

@@ -83,13 +83,18 @@ def _sections(sections) -> list[dict]:
             for s in sections]
 
 
+def _inertia_text(member: dict) -> str:
+    """``, lumped-corrected inertia`` where a member's inertia is not the default."""
+    return "" if member.get("inertia", "lumped") == "lumped" else f", {member['inertia']} inertia"
+
+
 def summarise(case) -> dict:
     """The facts ``check`` reports about a valid case, as plain data.  Every case lists its
     ``members``, ``joints`` and ``clamps``; a one-wing case also gives its wing's ``span``,
     ``reference_line``, ``elements`` and ``sections`` at the top level."""
     members = [{"name": m.name, "span": m.span, "reference_line": [list(p) for p in m.reference_line],
                 "straight": len(m.reference_line) == 2, "elements": m.elements, "aero": m.aero,
-                "airfoil": m.airfoil, "sections": _sections(m.sections)} for m in case.members]
+                "airfoil": m.airfoil, "inertia": m.inertia, "sections": _sections(m.sections)} for m in case.members]
     out = {"title": case.title}
     if len(case.members) == 1:
         w = members[0]
@@ -192,13 +197,13 @@ def format_summary(s: dict, name: str, n_warnings: int) -> str:
     for m in s["members"]:
         shape = f"{'straight' if m['straight'] else str(len(m['reference_line']) - 1) + ' segments'}"
         if len(s["members"]) == 1:
-            rows += [("wing", f"{shape}, span {_g(m['span'])} m, {m['elements']} elements"),
+            rows += [("wing", f"{shape}, span {_g(m['span'])} m, {m['elements']} elements" + _inertia_text(m)),
                      ("sections", _section_text(m["sections"], m["airfoil"] or s["aero"]["airfoil"]))]
             continue
         first, last = m["reference_line"][0], m["reference_line"][-1]
         where = f"from ({', '.join(_g(x) for x in first)}) to ({', '.join(_g(x) for x in last)}) m"
         rows += [(f"member {m['name']}", f"{shape}, length {_g(m['span'])} m {where}, {m['elements']} elements"
-                  + ("" if m["aero"] else ", no strips")),
+                  + _inertia_text(m) + ("" if m["aero"] else ", no strips")),
                  ("", "sections " + _section_text(m["sections"], m["airfoil"] or s["aero"]["airfoil"]))]
     if len(s["members"]) > 1 or s["joints"] or s["clamps"] != [f"{s['members'][0]['name']}:0.0"]:
         def joint(j):
