@@ -152,13 +152,15 @@ def _accuracy_rows():
     against the element's own converged limit (Richardson from 80 and 160 lumped elements), and
     the time of 10 modes with it (a tree without an inertia kind leaves its row out)."""
     from flexwing.analysis.modal import solve_modes
-    from flexwing.errors import InputError
+    from flexwing.errors import FlexwingError
     from flexwing.io.case_file import load_case, set_case_value
 
     base = load_case("tang_dowell")
 
     def flap3(n, kind="lumped"):
-        case = set_case_value(set_case_value(base, "wing.elements", n), "wing.inertia", kind)
+        case = set_case_value(base, "wing.elements", n)
+        if kind != "lumped":  # (older trees have no inertia key: lumped is all they know)
+            case = set_case_value(case, "wing.inertia", kind)
         return case, solve_modes(case, n=8, undeformed=True).first("flap", 3).frequency_hz
 
     limit = (4 * flap3(160)[1] - flap3(80)[1]) / 3
@@ -166,7 +168,7 @@ def _accuracy_rows():
     for kind in ("lumped", "lumped-corrected"):
         try:
             case, f = flap3(20, kind)
-        except InputError:
+        except FlexwingError:  # a tree without this inertia
             continue
         times = _repeat(lambda: solve_modes(case, n=10, undeformed=True), 9)
         rows.append(dict(benchmark=f"third flap mode, TD without store, 20 el., {kind}: error",
