@@ -174,7 +174,7 @@ def _accuracy_rows():
         rows.append(dict(benchmark=f"third flap mode, TD without store, 20 el., {kind}: error",
                          value=100 * (f / limit - 1), spread="", unit="%", anchor="target within 0.1 %",
                          note=f"{f:.4f} Hz against {limit:.4f} Hz"))
-        rows.append(_row(f"  10 modes with it", times, "ms", "", 1e3))
+        rows.append(_row(f"  10 modes with {kind} inertia", times, "ms", "", 1e3))
     return rows
 
 
