@@ -290,10 +290,21 @@ def inertia_forces(beam: BeamModel, state: BeamState, g: np.ndarray, v_n: np.nda
     S0, J0, mass = _inertia_arrays(beam)
     out = K.inertia_forces(flat(p, 4), S0, J0, mass, np.ascontiguousarray(g, float), flat(v_n, 6), flat(vd_n, 6))
     out = out.reshape(batch + (N, 6))
-    if beam.S_kinetic is not None and np.any(g):  # the kernel's weight acted on the kinetic S
-        dS = matvec(quat_to_matrix(p), beam.S_kinetic - beam.S)
-        out[..., 3:] += cross(dS, np.broadcast_to(g, dS.shape))
+    moved = weight_offset_moments(beam, p, g)
+    if moved is not None:
+        out[..., 3:] += moved
     return out
+
+
+def weight_offset_moments(beam: BeamModel, p: np.ndarray, g: np.ndarray):
+    """The moments (..., n_node, 3) to add to inertia forces whose weight acted on the kinetic
+    first moments, so that it acts on ``beam.S``: -(R(p) (S - S_kinetic)) x g; None where the two
+    are one (or without gravity)."""
+    dW = beam.weight_offset
+    if dW is None or not np.any(g):
+        return None
+    d = matvec(quat_to_matrix(p), dW)
+    return -cross(d, np.broadcast_to(g, d.shape))
 
 
 def _inertia_arrays(beam: BeamModel):

@@ -107,6 +107,12 @@ class BeamModel:
         """The first moments of the lumped bodies in the kinetic energy (reference, global axes)."""
         return self.S if self.S_kinetic is None else self.S_kinetic
 
+    @cached_property
+    def weight_offset(self) -> np.ndarray | None:
+        """``S - S_kinetic`` (n_node, 3): how far the weight's first moments lie from the kinetic
+        ones, which the inertia forces carry (None where they are one)."""
+        return None if self.S_kinetic is None else self.S - self.S_kinetic
+
     @property
     def n_node(self) -> int:
         return self.X0.shape[0]
@@ -395,8 +401,8 @@ def build_beam(case: Case) -> BeamModel:
         m_half = mu * half
         s_mat = np.zeros((eta_mid.size, 3))
         s_mat[:, 0] = m_half * d
-        # the corrected bodies' first moment along the element, toward its middle (kinetic only)
-        np.add.at(dS, nodes, E[:, :, 1] * ((1.0 if side == 0 else -1.0) * arm * m_half * L0)[:, None])
+        if np.any(arm):  # the corrected bodies' first moment along the element, toward its middle (kinetic only)
+            np.add.at(dS, nodes, E[:, :, 1] * ((1.0 if side == 0 else -1.0) * arm * m_half * L0)[:, None])
         # rotary inertia of the half element about the node, about the two bending axes
         J_mat = J_sec * half[:, None, None]
         J_mat[:, 0, 0] += m_half * half**2 / 3

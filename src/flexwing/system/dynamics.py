@@ -236,7 +236,7 @@ class Dynamics:
         C_s = self.damping
         data = [i64(topo.free), i64(topo.fixed), np.ascontiguousarray(self.beam.X0[topo.fixed], float),
                 i64(starts), i64(ptr), i64(els), i64(nodes), i64(rows), n1, n2, Eq, L0, C, S0, J0, mass,
-                np.zeros((0, 3)) if self.beam.S_kinetic is None else np.ascontiguousarray(self.beam.S - S0, float),
+                np.zeros((0, 3)) if self.beam.weight_offset is None else np.ascontiguousarray(self.beam.weight_offset),
                 np.ascontiguousarray(res.g, float),
                 np.ascontiguousarray(C_s, float) if C_s is not None else np.zeros((0, n)), C_s is not None, model]
         if strips is not None:

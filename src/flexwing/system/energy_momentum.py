@@ -93,8 +93,7 @@ class EnergyMomentumSystem:
         self.r, self.Jc = mass_centres(self.beam)
         # where the weight's first moments differ from the kinetic ones (corrected lumped inertia):
         # the weight m g acts at an offset (S - S_kinetic) / m from the mass centre
-        dW = None if self.beam.S_kinetic is None else self.beam.S - self.beam.S_kinetic
-        self.weight_offset = dW if dW is not None and np.any(residual.g) else None
+        self.weight_offset = self.beam.weight_offset if np.any(residual.g) else None
         self._nX = int(np.prod(self.X_shape)) if self.X_shape[1] else 0
 
     # what the consistent start and the diagnostics take from the generalised-alpha system

@@ -37,7 +37,7 @@ from flexwing import compiled
 from flexwing.model import Case
 from flexwing.numerics import ColouredPattern, block_diagonal, cs_jacobian
 from flexwing.structure.beam import (BeamState, external_forces, inertia_forces, internal_forces, mass_matrix_blocks,
-                                    nodal_inertia, weight_moments)
+                                    nodal_inertia, weight_offset_moments)
 from flexwing.structure.mesh import BeamModel, build_beam
 from flexwing.structure.rotations import cross, matvec, quat_from_rotvec, quat_mul
 
@@ -283,9 +283,9 @@ class Residual:
         al = vd_n[..., 3:]
         F = self.beam.mass[:, None] * acc + cross(al, S) + cross(w, cross(w, S))
         M = cross(S, acc) + matvec(J, al) + cross(w, matvec(J, w))
-        if self.beam.S_kinetic is not None and np.any(self.g):  # the weight acts on beam.S
-            dS = S - weight_moments(self.beam, state)
-            M = M + cross(dS, np.broadcast_to(self.g, dS.shape))
+        moved = weight_offset_moments(self.beam, state.p, self.g)  # the weight acts on beam.S
+        if moved is not None:
+            M = M + moved
         return np.concatenate((F, M), axis=-1)
 
     def aero_state(self, state: BeamState) -> BeamState:
