@@ -16,7 +16,7 @@ import numpy as np
 
 from flexwing.errors import ConvergenceError, InputError
 from flexwing.structure.beam import BeamState
-from flexwing.structure.rotations import matvec, quat_mul
+from flexwing.structure.rotations import quat_mul
 
 
 # ---- perturbations ---------------------------------------------------------------------------
@@ -80,33 +80,11 @@ def strain_consistent(residual, state: BeamState, d: np.ndarray) -> BeamState:
 
     Rotations turn by exp(spin) (hinges by their angle); positions are rebuilt from the clamps
     along the spanning tree of the DOF map with the element strains changed only to first order
-    in ``d``.  ``residual.update(state, d)`` would add O(|spin|^2) stretch and shear, which the
-    nearly rigid axial and shear springs turn into large forces (an eigenvector of amplitude
-    1e-4 rad then starts with axial accelerations of 1e4 m/s^2)."""
-    from flexwing.numerics import H
-    from flexwing.structure.beam import E2, kinematics
-
-    topo = residual.topology
-    beam = residual.beam
-    F = topo.n_free_nodes
-    d = np.asarray(d, float)
-    G = kinematics(beam, state).Gamma + kinematics(beam, residual.perturbed(state, 1j * H * d)).Gamma.imag / H
-    spins = d.copy()
-    spins[: 6 * F].reshape(F, 6)[:, :3] = 0.0
-    rotated = residual.update(state, spins)
-    Lm = kinematics(beam, rotated).Lambda_m
-    x = np.array(rotated.x)
-    for k, node in enumerate(topo.free):
-        if node in topo.roots:  # a free root of the tree (a structure flying free): its own increment
-            x[node] = state.x[node] + d[6 * k:6 * k + 3]
-    for step in topo.steps:
-        if step[0] == "copy":
-            x[step[2]] = x[step[1]]
-            continue
-        b = step[1]
-        dx = b.signs[:, None] * (beam.L0[b.elements][:, None] * matvec(Lm[b.elements], G[b.elements] + E2))
-        x[b.nodes] = x[b.start] + np.cumsum(dx, axis=0)
-    return BeamState(x, rotated.p, rotated.phi)
+    in ``d`` (:meth:`flexwing.system.residual.Residual.strain_update`).  ``residual.update(state, d)``
+    would add O(|spin|^2) stretch and shear, which the nearly rigid axial and shear springs turn
+    into large forces (an eigenvector of amplitude 1e-4 rad then starts with axial accelerations
+    of 1e4 m/s^2)."""
+    return residual.strain_update(state, d)
 
 
 def natural_modes(residual, state, n=12):

@@ -210,6 +210,54 @@ class Residual:
             p[topo.hinge_slaves] = topo.slave_rotations(p[topo.hinge_masters], phi)
         return BeamState(x, p, phi)
 
+    def strain_update(self, state: BeamState, d: np.ndarray) -> BeamState:
+        """``state`` moved by a finite increment ``d`` of the unknowns along the strain chart.
+
+        Rotations turn by exp(spin) and hinges by their angle, as in :meth:`update`; positions are
+        rebuilt from the roots of the spanning tree (:mod:`flexwing.structure.topology`) element
+        after element, ``x_2 = x_1 + L0 Lambda_m (Gamma + e2)``, with each element's force strains
+        Gamma changed by their first variation in ``d`` (a free root of the tree, a structure flying
+        free, moves by its own increment).  To first order this is the step of :meth:`update`; the
+        difference is that a finite rotation does not stretch or shear the elements.  :meth:`update`
+        adds O(|spin|^2) stretch and shear, which the nearly rigid axial and shear springs turn into
+        forces far above the loads: Newton at rest then wanders before it converges (17 iterations
+        against 9 on the Geradin-Cardona cantilever), and an eigenvector of amplitude 1e-4 rad
+        applied as an initial condition would start with axial accelerations of 1e4 m/s^2.  The
+        linear structural model has no strains to keep: :meth:`update`."""
+        if self.linear:
+            return self.update(state, d)
+        from flexwing.numerics import H
+        from flexwing.structure.beam import E2, element_frames, kinematics, with_positions
+
+        topo, beam = self.topology, self.beam
+        d = np.asarray(d, float)
+        G = kinematics(beam, state).Gamma + kinematics(beam, self.perturbed(state, 1j * H * d)).Gamma.imag / H
+        F = topo.n_free_nodes
+        spins = d.copy()
+        spins[: 6 * F].reshape(F, 6)[:, :3] = 0.0
+        rotated = self.update(state, spins)
+        Lm = element_frames(beam, rotated).Lambda_m
+        x = np.array(rotated.x)
+        rows = self._rooted_rows
+        if rows.size:  # free roots of the tree: their own increment
+            x[topo.free[rows]] = state.x[topo.free[rows]] + d[: 6 * F].reshape(F, 6)[rows, :3]
+        for step in topo.steps:
+            if step[0] == "copy":
+                x[step[2]] = x[step[1]]
+                continue
+            b = step[1]
+            dx = b.signs[:, None] * (beam.L0[b.elements][:, None] * matvec(Lm[b.elements], G[b.elements] + E2))
+            x[b.nodes] = x[b.start] + np.cumsum(dx, axis=0)
+        return with_positions(rotated, x)
+
+    @property
+    def _rooted_rows(self) -> np.ndarray:
+        """Rows (in the free nodes) of the free nodes that are roots of the spanning tree."""
+        got = self.__dict__.get("_rooted")
+        if got is None:
+            got = self._rooted = np.flatnonzero(np.isin(self.topology.free, self.topology.roots))
+        return got
+
     def increment_norm(self, d: np.ndarray) -> float:
         """Size of a correction: translations over the structure's length, rotations in rad."""
         F = self.topology.n_free_nodes
