@@ -76,6 +76,19 @@ def test_flexible_trim_angle_of_attack_against_patil_over_the_published_range(ha
     assert np.abs(got - FLEXIBLE[:, 1]).max() < 0.5
 
 
+def test_flexible_trim_from_the_rigid_aircraft_in_few_newton_iterations(hale):
+    """The case's ``[solver] update = "strain"`` keeps the element strains (Residual.strain_update):
+    the trim at 25.3 m/s starts
+    from the undeformed aircraft, whose wing tip then rises 7.8 m, and converges in 39 iterations
+    (measured; an update of the nodal positions, which stretches the elements by O(spin^2) each
+    iteration, took 95 to the same angle of attack to 1e-13 deg; at 25.0 m/s 12 against 89)."""
+    assert hale.solver.update == "strain"
+    res = trim(hale, speed=FLEXIBLE[11, 0])
+    assert res.converged
+    assert res.iterations <= 50
+    assert abs(res.alpha_deg - FLEXIBLE[11, 1]) < 0.5  # the published curve at 25.3 m/s, as above
+
+
 def test_trimmed_wing_shape_at_25_m_s(hale):
     res = trim(hale, speed=25.0)
     assert res.converged

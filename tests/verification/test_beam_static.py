@@ -43,6 +43,31 @@ def test_elastica_tip_dead_load(k):
     assert np.linalg.norm(res.tip_rotation) == pytest.approx(rot, rel=5e-3)
 
 
+@pytest.mark.parametrize("stiff", [1e6, 1e10])
+def test_elastica_with_nearly_rigid_axial_and_shear_springs(stiff):
+    """``[solver] update = "strain"`` keeps the element strains (Residual.strain_update): the elastica
+    k = 10 (Mattiasson) converges in one load step, in the iterations of a soft section, with axial
+    and shear stiffness up to 1e10 times the bending stiffness per unit length squared. The default
+    update of the nodal positions stretches the elements by O(spin^2) each iteration; at 1e10 it
+    cuts the load step back nine times and stops at a fifth of the load (asserted below)."""
+    from dataclasses import replace
+
+    case = beam_case(n=40, loads=[tip_load(force=(0.0, 0.0, -10.0))], EA=stiff, GA_chord=stiff, GA_flap=stiff)
+    res = solve_static(replace(case, solver=replace(case.solver, update="strain")))
+    assert res.converged and res.load_level == 1.0
+    assert res.iterations <= 10  # 8 measured; the nodal update took 9 at 1e6 and failed at 1e10
+    u, w, rot = ELASTICA[10]
+    d = res.tip_displacement
+    assert -d[1] == pytest.approx(u, rel=5e-3)  # 40 elements: ~0.05 % discretisation error, as above
+    assert -d[2] == pytest.approx(w, rel=5e-3)
+    assert np.linalg.norm(res.tip_rotation) == pytest.approx(rot, rel=5e-3)
+    nodal = solve_static(case)
+    if stiff == 1e10:  # what the strain update is for
+        assert not nodal.converged and nodal.load_level < 0.5
+    else:  # the same equilibrium
+        assert nodal.converged and np.allclose(nodal.state.x, res.state.x, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("lam", [0.4, 1.0, 1.6, 2.0])
 def test_tip_moment_rolls_up_into_exact_arc(lam):
     EI, L = 1.0, 1.0

@@ -129,7 +129,7 @@ def held_start(residual, state, load, at_rest=None):
 
     base = at_rest if at_rest is not None else residual
     held = base.with_dead_load(load)
-    problem = newton_problem(held)
+    problem = newton_problem(held, base.case.solver.update)
     out, rep = solve_with_load_stepping(problem, state, base.case.solver, start=1.0)
     if not rep.converged:
         out, rep = solve_with_load_stepping(problem, state, base.case.solver)

@@ -29,9 +29,12 @@ def static_residual(case: Case, *, speed: float | None = None, linear_structure:
     return Residual(case, beam, speed=U, model=aero, gravity=gravity, linear_structure=linear_structure)
 
 
-def newton_problem(residual: Residual) -> Problem:
-    """The residual at rest as Newton's problem (residual, tangent, update, correction size)."""
-    return Problem(residual.static_residual, residual.static_jacobian, residual.update, residual.increment_norm)
+def newton_problem(residual: Residual, update: str = "nodal") -> Problem:
+    """The residual at rest as Newton's problem (residual, tangent, update, correction size); the
+    corrections move the structure by :meth:`Residual.update` (``"nodal"``) or
+    :meth:`Residual.strain_update` (``"strain"``), the case's ``[solver] update``."""
+    move = residual.strain_update if update == "strain" else residual.update
+    return Problem(residual.static_residual, residual.static_jacobian, move, residual.increment_norm)
 
 
 def solve_static(
@@ -56,7 +59,7 @@ def solve_static(
     system = static_residual(case, speed=U, linear_structure=linear_structure, aerodynamics=aerodynamics,
                              gravity=gravity, beam=beam)
     options = solver or case.solver
-    problem = newton_problem(system)
+    problem = newton_problem(system, options.update)
     if (initial is not None and initial.converged and initial.linear_structure == linear_structure
             and initial.state.x.shape == (system.beam.n_node, 3)):
         state, rep = solve_with_load_stepping(problem, initial.state, options, start=1.0)

@@ -88,7 +88,8 @@ def dynamic_equilibrium(case: Case, beam: BeamModel, U: float, model, gravity: b
     state = eq.state
     if model is not None:
         at_rest = Residual(case, beam, speed=U, model=model, gravity=gravity)
-        state, rep = solve_with_load_stepping(newton_problem(at_rest), eq.state, case.solver, start=1.0)
+        state, rep = solve_with_load_stepping(newton_problem(at_rest, case.solver.update), eq.state, case.solver,
+                                              start=1.0)
         if not rep.converged:
             raise ConvergenceError(f"the equilibrium with the {model.name} model's steady loads did not "
                                    f"converge at U = {U:g} m/s ({rep.message})")

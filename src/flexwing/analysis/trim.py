@@ -100,6 +100,7 @@ class _TrimSystem:
         if self.rows.size != self.cols.size + self.n_tau:
             raise AssertionError("trim equations and unknowns do not match")
         self.load_factor = float(load_factor)
+        self.move = "nodal"  # how a correction moves the structure ([solver] update, set by problem())
         g = float(np.linalg.norm(residual.g))
         if self.load_factor != 1.0:
             q = (self.load_factor - 1.0) * g / speed
@@ -149,7 +150,8 @@ class _TrimSystem:
     def update(self, state: _State, d: np.ndarray) -> _State:
         full = np.zeros(self.residual.n_dof)
         full[self.cols] = d[: self.cols.size]
-        return _State(self.residual.update(state.beam, full), state.tau + d[self.cols.size:])
+        move = self.residual.strain_update if self.move == "strain" else self.residual.update
+        return _State(move(state.beam, full), state.tau + d[self.cols.size:])
 
     def increment_norm(self, d: np.ndarray) -> float:
         full = np.zeros(self.residual.n_dof)
@@ -159,7 +161,9 @@ class _TrimSystem:
             size = max(size, abs(float(d[-1])))  # a deflection, rad
         return size
 
-    def problem(self) -> Problem:
+    def problem(self, update: str = "nodal") -> Problem:
+        """Newton's problem of the trim; ``update`` is the case's ``[solver] update``."""
+        self.move = update
         return Problem(self.residual_fn, self.jacobian, self.update, self.increment_norm)
 
     # ---- the aircraft as a rigid body
@@ -254,7 +258,7 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
                            f"(equations {np.abs(f).max():.3e} after {it} iterations)")
         return _result(system, _State(system.rigid_state(alpha), tau), rep, case=work, speed=U,
                        load_factor=load_factor, rigid=rigid)
-    problem = system.problem()
+    problem = system.problem(options.update)
     start = None
     if initial is not None and initial.converged and beam is not None:
         tau = []

@@ -237,6 +237,9 @@ class Solver:
     load_steps: int = 1  # initial number of load increments
     max_cutbacks: int = 12  # halvings of the load step before giving up
     adaptive: bool = True  # False: no automatic load stepping (one step of the given size)
+    #: how a correction moves the structure: "nodal" adds it to the nodal positions, "strain"
+    #: rebuilds the positions from the element strains (Residual.strain_update)
+    update: str = "nodal"
 
 
 @dataclass(frozen=True)

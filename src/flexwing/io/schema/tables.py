@@ -382,5 +382,10 @@ class SolverTable(Table):
     load_steps: int = key("initial number of load increments", 1, ge=1)
     max_cutbacks: int = key("halvings of the load step before giving up", 12, ge=0)
     adaptive: bool = key("automatic load stepping (false: the given steps only)", True)
+    update: Literal["nodal", "strain"] = key(
+        "how a Newton correction moves the structure: added to the nodal positions (`nodal`), or "
+        "with the positions rebuilt from the element strains changed to first order (`strain`: "
+        "fewer iterations on large deflections and stiff axial or shear springs; docs/theory.md "
+        "section 3)", "nodal")
 
 
