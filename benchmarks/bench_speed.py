@@ -11,6 +11,8 @@
 - static solve of the Géradin-Cardona cantilever (L = 10 m, 20 elements, 600 kN tip load; anchor:
   BeamDyn 1.2 ms);
 - static solve + 10 modes of the Tang & Dowell wing with its store, 20 elements;
+- each of these two also with ``[solver] update = "strain"`` (Newton's corrections along the
+  element strains; a tree without the key leaves the row out);
 - a 60-speed nonlinear flutter sweep of the Tang & Dowell wing with its store, 20 elements,
   5-60 m/s, in the process;
 - whole processes: ``flexwing static tang_dowell_store`` (anchor: the BeamDyn driver, 0.22 s) and
@@ -102,6 +104,12 @@ def main():
     eq = solve_static(gc)
     rows.append(_row("static, Geradin-Cardona cantilever, 20 el., 600 kN", _repeat(lambda: solve_static(gc), 15),
                      "ms", "BeamDyn 1.2 ms", 1e3, f"{eq.iterations} Newton iterations"))
+    strain = _with_strain_update(gc)
+    if strain is not None:  # (older trees have one update only)
+        eq_s = solve_static(strain)
+        rows.append(dict(_row("  Geradin-Cardona, [solver] update = strain", _repeat(lambda: solve_static(strain), 15),
+                              "ms", "BeamDyn 1.2 ms", 1e3, f"{eq_s.iterations} Newton iterations"),
+                         compare_to="static, Geradin-Cardona cantilever, 20 el., 600 kN"))
 
     # static + 10 modes
     def static_modes():
@@ -110,6 +118,15 @@ def main():
 
     static_modes()
     rows.append(_row("static + 10 modes, TD + store, 20 el.", _repeat(static_modes, 9), "ms", "", 1e3))
+    strain = _with_strain_update(case)
+    if strain is not None:
+        def static_modes_strain():
+            e = solve_static(strain)
+            solve_modes(strain, n=10, about=e)
+
+        static_modes_strain()
+        rows.append(dict(_row("  static + 10 modes, [solver] update = strain", _repeat(static_modes_strain, 9), "ms",
+                              "", 1e3), compare_to="static + 10 modes, TD + store, 20 el."))
 
     # flutter sweep
     U = np.linspace(5.0, 60.0, 60)
@@ -145,6 +162,15 @@ def main():
         rows.append(dict(benchmark="  the same, first call after an install, default", value=t_auto, spread="",
                          unit="s", anchor="", note="numpy code while the cache is filled"))
     return rows
+
+
+def _with_strain_update(case):
+    """``case`` with ``[solver] update = "strain"``, or None in a tree without that key."""
+    from dataclasses import fields, replace
+
+    if "update" not in {f.name for f in fields(case.solver)}:
+        return None
+    return replace(case, solver=replace(case.solver, update="strain"))
 
 
 def _accuracy_rows():

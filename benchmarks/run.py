@@ -137,8 +137,9 @@ def _compare(f, baseline: str) -> None:
     before = {key(r): r for r in old}
     rows = []
     for r in new:
-        b = before.get(key(r))
-        r = dict(r)
+        # a row may name the baseline's row it is measured against (another way to the same result)
+        b = before.get(r.get("compare_to", key(r)))
+        r = {k: v for k, v in r.items() if k != "compare_to"}
         if b is not None and isinstance(b.get("value"), (int, float)) and isinstance(r.get("value"), (int, float)):
             r["before"] = float(b["value"])
             r["before spread"] = b.get("spread", "")
@@ -152,6 +153,7 @@ def _compare(f, baseline: str) -> None:
 
 
 def _table(rows):
+    rows = [{k: v for k, v in r.items() if k != "compare_to"} for r in rows]
     heads = []
     for r in rows:  # the columns each bench returns, in order of first appearance
         heads += [k for k in r if k not in heads]
