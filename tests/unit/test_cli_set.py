@@ -30,6 +30,18 @@ def test_override_gives_the_same_equilibrium_as_the_api(capsys):
     assert got > base + 0.01  # a higher root angle lifts the tip (it did change the case)
 
 
+def test_strain_update_gives_the_default_update_s_equilibrium_in_fewer_iterations(capsys):
+    """``--set solver.update=strain`` runs (docs/theory.md section 3): the Tang & Dowell wing's
+    sag under its weight, the same tip to round-off, in 4 Newton iterations against 5."""
+    runs = {}
+    for update in ("nodal", "strain"):
+        code, out, _ = run(capsys, "static", "tang_dowell", "--set", f"solver.update={update}", "--json")
+        assert code == 0
+        runs[update] = json.loads(out)
+    assert runs["strain"]["tip"]["displacement"] == pytest.approx(runs["nodal"]["tip"]["displacement"], abs=1e-12)
+    assert runs["strain"]["iterations"] < runs["nodal"]["iterations"]
+
+
 def test_overrides_apply_in_order_and_check_reports_them(capsys):
     code, out, _ = run(capsys, "check", "tang_dowell_store", "--set", "store.0.eta=0.5",
                        "--set", "store.0.eta=0.75", "--json")
@@ -52,6 +64,7 @@ def test_values_are_read_as_toml_or_bare_strings(text, value):
     ("flight.speed=fast", ["flight.speed", "number"]),                 # wrong type
     ("damping.ratios=[0.02,", ["damping.ratios", "TOML"]),             # unreadable value
     ("flight.speed", ["--set", "KEY=VALUE"]),                          # no '='
+    ("solver.update=sideways", ["solver.update", '"nodal", "strain"']),  # not one of the choices
 ])
 def test_bad_override_exits_2_and_names_it(capsys, item, words):
     code, out, err = run(capsys, "static", "tang_dowell_store", "--set", item)
