@@ -15,7 +15,8 @@
   element strains; a tree without the key leaves the row out);
 - a 60-speed nonlinear flutter sweep of the Tang & Dowell wing with its store, 20 elements,
   5-60 m/s, in the process;
-- whole processes: ``flexwing static tang_dowell_store`` (anchor: the BeamDyn driver, 0.22 s) and
+- whole processes: ``flexwing static tang_dowell_store`` (anchor: the BeamDyn driver, 0.22 s), with
+  the case file remembered from an earlier run and validated anew (``FLEXWING_CASE_CACHE=0``), and
   ``flexwing simulate tang_dowell_store --speed 25 --t-end 1``.
 
 Each figure is the median of several repeats, with the spread (the smallest and the largest)
@@ -61,14 +62,16 @@ def _row(name, times, unit, anchor, scale=1.0, note=""):
     return dict(benchmark=name, value=med, spread=f"{lo:.3g}-{hi:.3g}", unit=unit, anchor=anchor, note=note)
 
 
-def _process(args, n):
+def _process(args, n, **extra_env):
     """CPU times of n runs of a command, as from a user's shell: the kernels' choice left to the
     command, and Python's bytecode cache used (an installed package has it; a shell with
     PYTHONDONTWRITEBYTECODE set would recompile the source of every module at each start, about
-    0.1 s); one run first, untimed, writes that cache."""
+    0.1 s); one run first, untimed, writes that cache, and remembers the validated case file
+    (flexwing.io.case_file.cache), as every run after a file's first does."""
     cmd = [sys.executable, *args] if args[0] == "-c" else [sys.executable, "-m", "flexwing", *args]
     env = {k: v for k, v in os.environ.items() if not k.startswith("FLEXWING_KERNELS")
-           and k not in ("PYTHONDONTWRITEBYTECODE", "FLEXWING_BLAS_PINNED")}
+           and k not in ("PYTHONDONTWRITEBYTECODE", "FLEXWING_BLAS_PINNED", "FLEXWING_CASE_CACHE")}
+    env.update(extra_env)
     subprocess.run(cmd, check=True, capture_output=True, env=env)
     return _repeat(lambda: subprocess.run(cmd, check=True, capture_output=True, env=env), n)
 
@@ -140,6 +143,9 @@ def main():
     # whole processes
     rows.append(_row("process: flexwing static tang_dowell_store", _process(["static", "tang_dowell_store", "--json"], 5),
                      "s", "BeamDyn driver 0.22 s"))
+    rows.append(_row("  the same, the case file validated (a first reading)",
+                     _process(["static", "tang_dowell_store", "--json"], 5, FLEXWING_CASE_CACHE="0"), "s",
+                     "BeamDyn driver 0.22 s", note="FLEXWING_CASE_CACHE=0"))
     rows.append(_row("process: flexwing simulate tang_dowell_store, 1 s at 25 m/s",
                      _process(["simulate", "tang_dowell_store", "--speed", "25", "--t-end", "1", "--json"], 3),
                      "s", ""))

@@ -16,6 +16,13 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", os.environ.get("FLEXWING_BLAS_THRE
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
+# Validated case files are remembered between processes (flexwing.io.case_file.cache); the suite
+# keeps its own, so that a run starts from none and leaves the user's alone (the workers inherit it).
+if "FLEXWING_CACHE_DIR" not in os.environ:
+    import tempfile
+
+    os.environ["FLEXWING_CACHE_DIR"] = tempfile.mkdtemp(prefix="flexwing-test-cache-")
+
 
 def pytest_configure(config):
     """On a fresh checkout the compiled kernels are not in numba's cache yet: compile them once,

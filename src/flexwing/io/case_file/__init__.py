@@ -10,6 +10,10 @@ probably a mistake give a :class:`CaseWarning`.
 ``case_to_toml(case)`` writes a case back (``loads_case(case_to_toml(c))`` gives ``c`` again,
 except ``source``); ``set_case_value(case, "store.0.eta", 0.5)`` changes one key and validates
 the result the same way (parameter sweeps).
+
+A file once validated is remembered (:mod:`flexwing.io.case_file.cache`): the same text, read
+again from the same folder by the same code, gives the same case and the same warnings without
+the schema being built again (the schema and pydantic are imported only to validate).
 """
 
 from __future__ import annotations
@@ -22,16 +26,24 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
-
 from flexwing.errors import InputError
-from flexwing.io.schema import (NO_VALUE, CaseDocument, suspicious_values)
 from flexwing.model import Case
 
-from flexwing.io.case_file.convert import _plain, _to_case, case_to_document
-from flexwing.io.case_file.messages import Problem, _format, _key_lines, _line_of, _merge_misspelt, _problem, _syntax_problem
-from flexwing.io.case_file.overrides import _assign, _split_key
+from flexwing.io.case_file import cache
 from flexwing.io.case_file.toml_writer import _show, document_to_toml, toml_value  # noqa: F401  (toml_value: the reference)
+
+# The schema (pydantic) and the modules built on it are imported where a case is validated or
+# written: a case read again from the cache needs none of them.
+_LAZY = {"case_to_document": "flexwing.io.case_file.convert", "Problem": "flexwing.io.case_file.messages"}
+
+
+def __getattr__(name: str):
+    """The names this package gives from its modules on the schema, imported when first asked for."""
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["CaseError", "CaseWarning", "case_to_toml", "load_case", "loads_case", "set_case_value", "set_case_values",
            "shipped_cases"]
@@ -48,7 +60,10 @@ class CaseWarning(UserWarning):
 class CaseError(InputError):
     """All problems of one case file in one error; ``problems`` lists them, first in file order first."""
 
-    def __init__(self, problems: list[Problem], *, name: str):
+    def __init__(self, problems: list, *, name: str):
+        from flexwing.io.case_file.messages import _format
+        from flexwing.io.schema import NO_VALUE
+
         self.problems = tuple(problems)
         self.name = name
         first = self.problems[0]
@@ -92,6 +107,8 @@ def loads_case(text: str, name: str = "<string>") -> Case:
 
 def case_to_toml(case: Case) -> str:
     """The case file of ``case`` (all keys written, defaults included)."""
+    from flexwing.io.case_file.convert import case_to_document
+
     return document_to_toml(case_to_document(case))
 
 
@@ -99,6 +116,9 @@ def set_case_value(case: Case, key: str, value: Any) -> Case:
     """``case`` with the value at dotted ``key`` replaced (``"store.0.eta"``, ``"store[0].eta"``,
     ``"section.GJ"``, ``"flight.root_aoa_deg"``, ``"wing.elements"``; the members of a structure by
     name: ``"member.outboard.section.GJ"``, ``"member.outboard.elements"``), validated like a file."""
+    from flexwing.io.case_file.convert import _plain, case_to_document
+    from flexwing.io.case_file.overrides import _assign, _split_key
+
     doc = case_to_document(case)
     parts = _split_key(key)
     value = _plain(value)
@@ -117,6 +137,9 @@ def set_case_values(case: Case, items) -> Case:
     items = [(k, v) for k, v in items]
     if len(items) <= 1:
         return set_case_value(case, *items[0]) if items else case
+    from flexwing.io.case_file.convert import _plain, case_to_document
+    from flexwing.io.case_file.overrides import _assign, _split_key
+
     doc = case_to_document(case)
     shown = []
     for key, value in items:
@@ -134,26 +157,55 @@ def set_case_values(case: Case, items) -> Case:
 
 
 def _load_text(text: str, *, name: str, base_dir: Path) -> Case:
+    got = cache.lookup(text, name, base_dir)
+    if got is not None:
+        case, warned = got
+        _warn(warned)
+        return case
+    from flexwing.io.case_file.messages import _key_lines, _syntax_problem
+
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError([_syntax_problem(str(exc), text)], name=name) from None
-    return _validate(raw, name=name, base_dir=base_dir, source=text, lines=_key_lines(text))
+    case, warned = _checked(raw, name=name, base_dir=base_dir, source=text, lines=_key_lines(text))
+    _warn(warned)
+    cache.store(text, name, base_dir, case, warned)
+    return case
 
 
 def _validate(raw: dict, *, name: str, base_dir: Path, source: str, lines: dict[str, int]) -> Case:
+    case, warned = _checked(raw, name=name, base_dir=base_dir, source=source, lines=lines)
+    _warn(warned)
+    return case
+
+
+def _checked(raw: dict, *, name: str, base_dir: Path, source: str, lines: dict[str, int]):
+    """(the case, its warnings as (key, message) pairs) of a parsed case file, or the CaseError."""
+    from pydantic import ValidationError
+
+    from flexwing.io.case_file.convert import _to_case
+    from flexwing.io.case_file.messages import _line_of, _merge_misspelt, _problem
+    from flexwing.io.schema import CaseDocument, suspicious_values
+
     try:
         doc = CaseDocument.model_validate(raw, context={"base_dir": str(base_dir)})
     except ValidationError as exc:
         problems = _merge_misspelt([_problem(err, lines) for err in exc.errors()])
         problems.sort(key=lambda p: p.line if p.line is not None else math.inf)
         raise CaseError(problems, name=name) from None
-    level = _stacklevel()
+    warned = []
     for key, message in suspicious_values(doc):
         line = _line_of(key, lines)
         where = f"{name}, line {line}" if line else name
-        warnings.warn(CaseWarning(f"{where}: {key}: {message}", key), stacklevel=level)
-    return _to_case(doc, source)
+        warned.append((key, f"{where}: {key}: {message}"))
+    return _to_case(doc, source), warned
+
+
+def _warn(warned) -> None:
+    level = _stacklevel()
+    for key, message in warned:
+        warnings.warn(CaseWarning(message, key), stacklevel=level)
 
 
 def _stacklevel() -> int:
