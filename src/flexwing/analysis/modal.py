@@ -57,13 +57,18 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
         state = eq.state
         lam = 1.0
     beam = system.beam
-    if system.linear:  # the linear structural model has no strain chart: its K is well scaled as it is
-        from flexwing.solvers.eigen import structural_modes
+    from flexwing.numerics import blas_threads
 
-        w2, V = structural_modes(system.static_jacobian(state, lam).toarray(), system.mass_matrix(state), n,
-                                 symmetric=None)
-    else:
-        w2, V = natural_modes(system, state, n, load_factor=lam, symmetric=None)
+    # one BLAS thread, as the flutter sweeps and the command line: on these small dense matrices
+    # more threads only synchronise (10 modes of a 20-element wing: 8 ms against 16 ms on 2 cores)
+    with blas_threads(1):
+        if system.linear:  # the linear structural model has no strain chart: its K is well scaled as it is
+            from flexwing.solvers.eigen import structural_modes
+
+            w2, V = structural_modes(system.static_jacobian(state, lam).toarray(), system.mass_matrix(state), n,
+                                     symmetric=None)
+        else:
+            w2, V = natural_modes(system, state, n, load_factor=lam, symmetric=None)
     freqs = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
     raw, dphi = nodal_shapes(system, state, V)
     shapes, turns = [], []
