@@ -68,6 +68,16 @@ def test_elastica_with_nearly_rigid_axial_and_shear_springs(stiff):
         assert nodal.converged and np.allclose(nodal.state.x, res.state.x, rtol=0, atol=1e-12)
 
 
+def test_an_unknown_update_is_an_input_error_naming_the_key():
+    from dataclasses import replace
+
+    from flexwing.errors import InputError
+
+    case = beam_case(n=4, loads=[tip_load(force=(0.0, 0.0, -1.0))])
+    with pytest.raises(InputError, match='solver.update.*"nodal" or "strain"'):
+        solve_static(replace(case, solver=replace(case.solver, update="strains")))
+
+
 @pytest.mark.parametrize("lam", [0.4, 1.0, 1.6, 2.0])
 def test_tip_moment_rolls_up_into_exact_arc(lam):
     EI, L = 1.0, 1.0

@@ -60,7 +60,8 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
     from flexwing.numerics import blas_threads
 
     # one BLAS thread, as the flutter sweeps and the command line: on these small dense matrices
-    # more threads only synchronise (10 modes of a 20-element wing: 8 ms against 16 ms on 2 cores)
+    # more threads only synchronise (10 modes of the 20-element wing with store, about its
+    # equilibrium: 9.7 ms against 15.6 ms on 2 cores)
     with blas_threads(1):
         if system.linear:  # the linear structural model has no strain chart: its K is well scaled as it is
             from flexwing.solvers.eigen import structural_modes

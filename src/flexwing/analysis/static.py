@@ -33,8 +33,8 @@ def newton_problem(residual: Residual, update: str = "nodal") -> Problem:
     """The residual at rest as Newton's problem (residual, tangent, update, correction size); the
     corrections move the structure by :meth:`Residual.update` (``"nodal"``) or
     :meth:`Residual.strain_update` (``"strain"``), the case's ``[solver] update``."""
-    move = residual.strain_update if update == "strain" else residual.update
-    return Problem(residual.static_residual, residual.static_jacobian, move, residual.increment_norm)
+    return Problem(residual.static_residual, residual.static_jacobian, residual.corrector(update),
+                   residual.increment_norm)
 
 
 def solve_static(

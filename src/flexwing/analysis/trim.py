@@ -100,7 +100,7 @@ class _TrimSystem:
         if self.rows.size != self.cols.size + self.n_tau:
             raise AssertionError("trim equations and unknowns do not match")
         self.load_factor = float(load_factor)
-        self.move = "nodal"  # how a correction moves the structure ([solver] update, set by problem())
+        self.move = self.residual.update  # how a correction moves the structure (problem(): [solver] update)
         g = float(np.linalg.norm(residual.g))
         if self.load_factor != 1.0:
             q = (self.load_factor - 1.0) * g / speed
@@ -150,8 +150,7 @@ class _TrimSystem:
     def update(self, state: _State, d: np.ndarray) -> _State:
         full = np.zeros(self.residual.n_dof)
         full[self.cols] = d[: self.cols.size]
-        move = self.residual.strain_update if self.move == "strain" else self.residual.update
-        return _State(move(state.beam, full), state.tau + d[self.cols.size:])
+        return _State(self.move(state.beam, full), state.tau + d[self.cols.size:])
 
     def increment_norm(self, d: np.ndarray) -> float:
         full = np.zeros(self.residual.n_dof)
@@ -163,7 +162,7 @@ class _TrimSystem:
 
     def problem(self, update: str = "nodal") -> Problem:
         """Newton's problem of the trim; ``update`` is the case's ``[solver] update``."""
-        self.move = update
+        self.move = self.residual.corrector(update)
         return Problem(self.residual_fn, self.jacobian, self.update, self.increment_norm)
 
     # ---- the aircraft as a rigid body

@@ -250,6 +250,17 @@ class Residual:
             x[b.nodes] = x[b.start] + np.cumsum(dx, axis=0)
         return with_positions(rotated, x)
 
+    def corrector(self, update: str):
+        """How a Newton correction moves a state: :meth:`update` for ``"nodal"``, :meth:`strain_update`
+        for ``"strain"`` (the case's ``[solver] update``)."""
+        if update == "strain":
+            return self.strain_update
+        if update == "nodal":
+            return self.update
+        from flexwing.errors import InputError
+
+        raise InputError("solver.update", 'must be "nodal" or "strain"', value=update)
+
     @property
     def _rooted_rows(self) -> np.ndarray:
         """Rows (in the free nodes) of the free nodes that are roots of the spanning tree."""
