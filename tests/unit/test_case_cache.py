@@ -18,25 +18,10 @@ from flexwing.io.case_file import cache
 
 POLAR = Path(__file__).resolve().parents[2] / "src" / "flexwing" / "data" / "polars" / "naca0012.csv"
 
-TEXT = """\
-[wing]
-span = 0.45
-elements = 8
-
-[section]
-chord = 0.05
-GJ = 0.95
-EI_flap = 0.42
-EI_lag = 18.4
-mass = 0.235
-inertia_twist = 2e-5
-
-[flight]
-root_aoa_deg = 0.35
-
-[aero]
-airfoil = "polar.csv"
-"""
+# the shipped case with its own polar file, and a root angle that warns (0.35: degrees or radians?)
+TEXT = (shipped_cases()["tang_dowell_naca0012"].read_text().replace('airfoil = "naca0012"', 'airfoil = "polar.csv"')
+        .replace("root_aoa_deg = 1.0", "root_aoa_deg = 0.35"))
+assert 'airfoil = "polar.csv"' in TEXT and "root_aoa_deg = 0.35" in TEXT
 
 
 @pytest.fixture
@@ -91,7 +76,7 @@ def test_a_reading_from_the_cache_imports_no_schema(tmp_path):
 
 def test_another_text_or_folder_is_another_entry(where, tmp_path):
     _load(where / "w.toml")
-    (where / "w.toml").write_text(TEXT.replace("elements = 8", "elements = 9"))
+    (where / "w.toml").write_text(TEXT.replace("elements = 20", "elements = 9"))
     assert _load(where / "w.toml")[0].wing.elements == 9
     other = tmp_path / "other"
     shutil.copytree(where, other)
