@@ -64,7 +64,7 @@ class _State:
 class _TrimSystem:
     """The trim problem on the residual of the free structure (see the module docstring)."""
 
-    def __init__(self, residual, case: Case, *, load_factor: float, speed: float):
+    def __init__(self, residual, case: Case, *, load_factor: float, speed: float, update: str = "nodal"):
         topo = residual.topology
         if topo.fixed.size or case.body is None:
             raise InputError("case", "trim is for a free aircraft: give it a [body] table and no [[clamp]]",
@@ -100,7 +100,7 @@ class _TrimSystem:
         if self.rows.size != self.cols.size + self.n_tau:
             raise AssertionError("trim equations and unknowns do not match")
         self.load_factor = float(load_factor)
-        self.move = self.residual.update  # how a correction moves the structure (problem(): [solver] update)
+        self.move = residual.corrector(update)  # how a correction moves the structure ([solver] update)
         g = float(np.linalg.norm(residual.g))
         if self.load_factor != 1.0:
             q = (self.load_factor - 1.0) * g / speed
@@ -160,9 +160,7 @@ class _TrimSystem:
             size = max(size, abs(float(d[-1])))  # a deflection, rad
         return size
 
-    def problem(self, update: str = "nodal") -> Problem:
-        """Newton's problem of the trim; ``update`` is the case's ``[solver] update``."""
-        self.move = self.residual.corrector(update)
+    def problem(self) -> Problem:
         return Problem(self.residual_fn, self.jacobian, self.update, self.increment_norm)
 
     # ---- the aircraft as a rigid body
@@ -247,8 +245,8 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
     beam = initial.beam if initial is not None and initial.rigid == rigid and _same_aircraft(initial.case, work) \
         else None
     residual = static_residual(work, speed=U, beam=beam)
-    system = _TrimSystem(residual, work, load_factor=load_factor, speed=U)
     options = solver or work.solver
+    system = _TrimSystem(residual, work, load_factor=load_factor, speed=U, update=options.update)
     if rigid:  # the rigid aircraft: the undeformed structure pitched, three equations
         alpha, tau, ok, it = system.rigid_trim()
         f = system.rigid_equations(alpha, tau)
@@ -257,7 +255,7 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
                            f"(equations {np.abs(f).max():.3e} after {it} iterations)")
         return _result(system, _State(system.rigid_state(alpha), tau), rep, case=work, speed=U,
                        load_factor=load_factor, rigid=rigid)
-    problem = system.problem(options.update)
+    problem = system.problem()
     start = None
     if initial is not None and initial.converged and beam is not None:
         tau = []

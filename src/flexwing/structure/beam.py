@@ -156,6 +156,27 @@ def with_positions(state: BeamState, x: np.ndarray) -> BeamState:
     return out
 
 
+def chain_positions(beam: BeamModel, x: np.ndarray, Lm: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """Positions ``x`` (..., n_node, 3) built in place along the spanning tree of the structure
+    (:mod:`flexwing.structure.topology`) from its roots, whose rows of ``x`` are taken as given:
+    across each tree element ``x_2 = x_1 + s L0 Lambda_m (Gamma + e2)`` (s = -1 where the tree walks
+    the element from its second node), a hinge's slave node at its master.  ``Lm`` (..., n_elem, 3, 3)
+    are the elements' midpoint frames and ``G`` (..., n_elem, 3) their force strains; leading axes
+    make a batch.  The strain chart's positions (:meth:`flexwing.system.residual.Residual.strain_update`,
+    :class:`flexwing.system.dynamics.Dynamics`)."""
+    L0 = beam.L0
+    for step in beam.topology.steps:
+        if step[0] == "copy":
+            x[..., step[2], :] = x[..., step[1], :]
+            continue
+        b = step[1]
+        dx = L0[b.elements][:, None] * matvec(Lm[..., b.elements, :, :], G[..., b.elements, :] + E2)
+        if np.any(b.signs != 1.0):
+            dx = b.signs[:, None] * dx
+        x[..., b.nodes, :] = x[..., b.start, :][..., None, :] + np.cumsum(dx, axis=-2)
+    return x
+
+
 def kinematics(beam: BeamModel, state: BeamState) -> ElementKinematics:
     """Element kinematics; states may carry leading batch axes (..., n_node, k)."""
     got = _memo(state, "_kinematics", beam)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.numerics import ColouredPattern
-from flexwing.structure.beam import E2, BeamState, element_frames, kinematics, with_positions
+from flexwing.structure.beam import BeamState, chain_positions, element_frames, kinematics, with_positions
 from flexwing.structure.rotations import matvec, quat_from_rotvec, quat_mul, quat_to_matrix
 from flexwing.system.residual import Residual
 from flexwing.system.sparsity import step_pattern
@@ -129,22 +129,16 @@ class Dynamics:
         return BeamState(x, p, phi), y
 
     def _chain(self, s, x, Lm, Y):
-        """Positions built along the tree from the clamps (and the rooted free nodes)."""
+        """Positions built along the tree from the clamps (and the rooted free nodes), each tree
+        element's strains those of the free node it leads to."""
         topo = self.topology
         if np.any(self._rooted):
             nodes = topo.free[self._rooted]
             x[..., nodes, :] = s.x[nodes] + Y[..., self._rooted, :3]
-        L0 = self.beam.L0
-        for step in self._branches:
-            if step[0] == "copy":
-                x[..., step[2], :] = x[..., step[1], :]
-                continue
-            _, start, els, signs, nodes, rows, forward = step
-            dx = L0[els][:, None] * matvec(Lm[..., els, :, :], Y[..., rows, :3] + E2)
-            if not forward:
-                dx = signs[:, None] * dx
-            x[..., nodes, :] = x[..., start, :][..., None, :] + np.cumsum(dx, axis=-2)
-        return x
+        tree = ~self._rooted
+        G = np.zeros(Y.shape[:-2] + (self.beam.n_elem, 3), dtype=Y.dtype)
+        G[..., self._parent[tree], :] = Y[..., tree, :3]
+        return chain_positions(self.beam, x, Lm, G)
 
     def chart_coordinates(self, s, dq: np.ndarray) -> np.ndarray:
         """y of the strain chart for increments ``dq`` (nodal rotation increments; the element

@@ -30,6 +30,7 @@ Clamped nodes follow their prescribed motion (at rest, or a root pitch about the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -227,7 +228,7 @@ class Residual:
         if self.linear:
             return self.update(state, d)
         from flexwing.numerics import H
-        from flexwing.structure.beam import E2, element_frames, kinematics, with_positions
+        from flexwing.structure.beam import chain_positions, element_frames, kinematics, with_positions
 
         topo, beam = self.topology, self.beam
         d = np.asarray(d, float)
@@ -241,14 +242,7 @@ class Residual:
         rows = self._rooted_rows
         if rows.size:  # free roots of the tree: their own increment
             x[topo.free[rows]] = state.x[topo.free[rows]] + d[: 6 * F].reshape(F, 6)[rows, :3]
-        for step in topo.steps:
-            if step[0] == "copy":
-                x[step[2]] = x[step[1]]
-                continue
-            b = step[1]
-            dx = b.signs[:, None] * (beam.L0[b.elements][:, None] * matvec(Lm[b.elements], G[b.elements] + E2))
-            x[b.nodes] = x[b.start] + np.cumsum(dx, axis=0)
-        return with_positions(rotated, x)
+        return with_positions(rotated, chain_positions(beam, x, Lm, G))
 
     def corrector(self, update: str):
         """How a Newton correction moves a state: :meth:`update` for ``"nodal"``, :meth:`strain_update`
@@ -261,13 +255,10 @@ class Residual:
 
         raise InputError("solver.update", 'must be "nodal" or "strain"', value=update)
 
-    @property
+    @cached_property
     def _rooted_rows(self) -> np.ndarray:
         """Rows (in the free nodes) of the free nodes that are roots of the spanning tree."""
-        got = self.__dict__.get("_rooted")
-        if got is None:
-            got = self._rooted = np.flatnonzero(np.isin(self.topology.free, self.topology.roots))
-        return got
+        return np.flatnonzero(np.isin(self.topology.free, self.topology.roots))
 
     def increment_norm(self, d: np.ndarray) -> float:
         """Size of a correction: translations over the structure's length, rotations in rad."""

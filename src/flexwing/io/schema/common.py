@@ -5,7 +5,7 @@ declared constraints (the reference and the messages use them)."""
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Union, get_args, get_origin
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import annotated_types as at
 
@@ -19,6 +19,8 @@ BUILTIN_AIRFOILS = ("naca0012", "naca0012_re5e6", "naca0018", "naca6315", "flat_
 AERO_MODELS = ("riso", "wagner", "quasi-steady", "steady")
 #: how a member's elements carry their inertia (``[wing] inertia``, ``[[member]] inertia``)
 INERTIA_MODELS = ("lumped", "lumped-corrected", "consistent", "cubic")
+#: the type of an ``inertia`` key: one of :data:`INERTIA_MODELS`
+InertiaKind = Literal[INERTIA_MODELS]
 INERTIA_DESCRIPTION = (
     "inertia of the beam elements: lumped (each half element a rigid body at its node), lumped-corrected (the same "
     "bodies with the end correction of the trapezoidal rule: their centre of mass a sixth of the element from the "

@@ -8,8 +8,8 @@ from typing import Annotated, Literal, Optional
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
-from flexwing.io.schema.common import (INERTIA_DESCRIPTION, INERTIA_MODELS, NO_VALUE, Table, Vec3, _member_name,
-                                       check_inertia, check_line, key, problem)
+from flexwing.io.schema.common import (INERTIA_DESCRIPTION, INERTIA_MODELS, NO_VALUE, InertiaKind, Table, Vec3,
+                                       _member_name, check_inertia, check_line, key, problem)
 from flexwing.io.schema.tables import SectionTable, StationTable, check_stations, resolve_airfoil
 
 
@@ -25,7 +25,7 @@ class MemberTable(Table):
     aero: bool = key("true: the member carries aerodynamic strips; false: structure only (a boom, a pod)", True)
     airfoil: Optional[str] = key("airfoil of the member's strips: built-in name or polar file", None,
                                  default_text="[aero] airfoil", allowed_text="a built-in name or an existing file")
-    inertia: Literal["lumped", "lumped-corrected", "consistent", "cubic"] = key(
+    inertia: InertiaKind = key(
         INERTIA_DESCRIPTION, "lumped", allowed_text=" | ".join(INERTIA_MODELS))
     section: Optional[SectionTable] = key("uniform section of the member (or [[member.sections]])", None)
     sections: Optional[Annotated[list[StationTable], Field(min_length=2)]] = key(

@@ -10,8 +10,8 @@ import numpy as np
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from flexwing.io.schema.common import (AERO_MODELS, BUILTIN_AIRFOILS, INERTIA_DESCRIPTION, INERTIA_MODELS, NO_VALUE,
-                                       WAGNER_A1, WAGNER_A2, NonNegative, Row6, Table, Vec2, Vec3, check_inertia,
-                                       check_line, did_you_mean, key, problem)
+                                       WAGNER_A1, WAGNER_A2, InertiaKind, NonNegative, Row6, Table, Vec2, Vec3,
+                                       check_inertia, check_line, did_you_mean, key, problem)
 
 
 #: order of the rows/columns of the section stiffness matrix, and the scalar each diagonal entry stands for
@@ -29,7 +29,7 @@ class WingTable(Table):
         "(swept, kinked or curved wings); instead of span", None, unit="m",
         default_text="(give span or reference_line)", allowed_text="at least 2 points, no zero-length segment")
     elements: int = key("number of beam elements along the reference line", ge=1)
-    inertia: Literal["lumped", "lumped-corrected", "consistent", "cubic"] = key(
+    inertia: InertiaKind = key(
         INERTIA_DESCRIPTION, "lumped", allowed_text=" | ".join(INERTIA_MODELS))
 
     _inertia = field_validator("inertia", mode="before")(classmethod(lambda cls, v: check_inertia(v)))
