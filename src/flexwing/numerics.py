@@ -153,10 +153,21 @@ def blas_threads(n: int | None = 1):
     n = thread_count(n)
     if os.environ.get(PINNED) == str(n):  # the pools started with n threads (pin_blas_threads)
         return contextlib.nullcontext()
-    import scipy.linalg  # noqa: F401  (load scipy's own BLAS, if it carries one, so it is limited too)
-    from threadpoolctl import threadpool_limits
+    return _thread_pools().limit(limits=n)
 
-    return threadpool_limits(n)
+
+_CONTROLLER = []  # the one threadpoolctl controller of the process (finding the pools costs ~1 ms)
+
+
+def _thread_pools():
+    """The process's thread pools (threadpoolctl), found once, after numpy and scipy.linalg have
+    loaded their BLAS libraries (the pools a limit has to reach)."""
+    if not _CONTROLLER:
+        import scipy.linalg  # noqa: F401  (load scipy's own BLAS, if it carries one, so it is limited too)
+        from threadpoolctl import ThreadpoolController
+
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
 
 
 def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -70,6 +70,23 @@ def test_blas_threads_has_nothing_to_do_for_pools_started_with_that_count(monkey
         pass
 
 
+def test_blas_threads_limits_the_pools_and_gives_them_back_each_time(monkeypatch):
+    """The pools are found once (threadpoolctl's controller is kept); every limit still reaches them
+    all and every exit restores what they had."""
+    from threadpoolctl import threadpool_info
+
+    from flexwing.numerics import blas_threads
+
+    monkeypatch.delenv(PINNED, raising=False)
+    monkeypatch.delenv("FLEXWING_BLAS_THREADS", raising=False)
+    before = [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+    assert before
+    for _ in range(2):
+        with blas_threads(1):
+            assert all(p["num_threads"] == 1 for p in threadpool_info() if p["user_api"] == "blas")
+        assert [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"] == before
+
+
 @pytest.mark.parametrize("value", ["abc", "0", "-2", "1.5"])
 def test_a_thread_count_that_is_not_a_whole_number_is_an_input_error(value):
     from flexwing.errors import InputError
