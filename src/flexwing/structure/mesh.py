@@ -22,6 +22,8 @@ element's section is turned nose-up about its own axis by the built-in twist at 
 
 from __future__ import annotations
 
+import weakref
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -312,8 +314,41 @@ def _gravity(flight) -> np.ndarray:
     return np.array(flight.gravity_vector, float)
 
 
+#: the beam models of the cases discretised last (id(case) -> (weak reference to it, its beam))
+_BEAMS: "OrderedDict[int, tuple[weakref.ref, BeamModel]]" = OrderedDict()
+_BEAMS_KEPT = 16
+
+
 def build_beam(case: Case) -> BeamModel:
-    """Discretise the members of ``case`` into two-node geometrically exact beam elements."""
+    """Discretise the members of ``case`` into two-node geometrically exact beam elements.
+
+    A case is immutable, and so is what it discretises into: the beam of one of the cases asked
+    for last (the very object) is given again, not built anew (an analysis makes its residuals
+    and its solves from the same case many times; building takes about 1.5 ms for 20 elements).
+    The beam's arrays are shared: read them, never write into them."""
+    key = id(case)
+    hit = _BEAMS.get(key)
+    if hit is not None and hit[0]() is case:
+        return hit[1]
+    beam = _build_beam(case)
+    try:
+        ref = weakref.ref(case, lambda r, key=key: _forget_beam(key, r))
+    except TypeError:  # an object without weak references: not kept
+        return beam
+    _BEAMS[key] = (ref, beam)
+    while len(_BEAMS) > _BEAMS_KEPT:
+        _BEAMS.popitem(last=False)
+    return beam
+
+
+def _forget_beam(key: int, ref) -> None:
+    """The case of ``ref`` is gone: so is its beam (unless the key already holds another case's)."""
+    hit = _BEAMS.get(key)
+    if hit is not None and hit[0] is ref:
+        _BEAMS.pop(key, None)
+
+
+def _build_beam(case: Case) -> BeamModel:
     pitch = np.deg2rad(case.flight.root_aoa_deg)
     R_pitch = rotation_about([0.0, 1.0, 0.0], pitch)
     center = _point(case, case.reference_point)  # the first clamp, or a free structure's reference point

@@ -24,10 +24,18 @@ _GROUPS = {"lag": (0, 5), "axial": (1,), "flap": (2, 3), "twist": (4,)}
 RIGID_TOL = 1e-4
 
 
-def strain_energy_fractions(beam, state, shape: np.ndarray, dphi=None) -> dict[str, float]:
+def strain_increments(beam, state, shapes: np.ndarray) -> np.ndarray:
+    """The element strains of nodal shapes (..., n_node, 6) to first order, (..., n_elem, 6): all of
+    them in one complex step (each shape's its own, as if alone)."""
+    return strains(beam, state.perturbed(1j * H * shapes)).imag / H
+
+
+def strain_energy_fractions(beam, state, shape: np.ndarray, dphi=None, deps: np.ndarray | None = None) -> dict[str, float]:
     """Fractions of the strain energy of a nodal shape (n_node, 6) by kind: flap, lag, twist, axial
-    (and hinge, on a structure with hinges).  All zero for a shape that strains nothing."""
-    deps = strains(beam, state.perturbed(1j * H * shape)).imag / H
+    (and hinge, on a structure with hinges).  All zero for a shape that strains nothing.  ``deps``:
+    its strains (:func:`strain_increments`), if already known."""
+    if deps is None:
+        deps = strain_increments(beam, state, shape)
     w = np.einsum("e,ei,ei->i", beam.L0, deps, np.einsum("eij,ej->ei", beam.C, deps))
     parts = {k: float(w[list(idx)].sum()) for k, idx in _GROUPS.items()}
     hinges = beam.topology.hinges if beam.topology is not None else ()
@@ -47,9 +55,10 @@ def label_modes(shapes, beam, state, dphi=None):
     """(kinds, orders, fractions) of nodal mode shapes (each (n_node, 6)); ``dphi`` their hinge
     angles (one array per shape) on a structure with hinges."""
     kinds, fractions = [], []
+    deps = strain_increments(beam, state, np.asarray(shapes)) if len(shapes) else ()
     for j, phi in enumerate(shapes):
         d = None if dphi is None else dphi[j]
-        fr = strain_energy_fractions(beam, state, phi, d)
+        fr = strain_energy_fractions(beam, state, phi, d, deps[j])
         fractions.append(fr)
         if any(fr.values()):
             kinds.append(max(fr, key=fr.get))
