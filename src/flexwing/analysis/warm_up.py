@@ -1,6 +1,6 @@
 """Compile every kernel of :mod:`flexwing.compiled` into numba's disk cache.
 
-``python -m flexwing.analysis.warm_up [--background]``: a static path, modes, flutter and a few time
+``python -m flexwing.analysis.warm_up [--background]``: statics at rest and in the air, modes, flutter and a few time
 steps of a Risø, a Wagner (flat plate) and a steady case, with the compiled kernels on, so that every
 kernel meets the arguments it will meet (real and complex); then the marker that says the cache is
 warm.  :func:`flexwing.compiled.start_warm_up` runs it in the background at low priority (and it
@@ -28,6 +28,7 @@ def warm_up() -> None:
         for name in ("tang_dowell_store", "goland"):
             case = set_case_value(load_case(name), "wing.elements", 4)
             U = 20.0 if name != "goland" else 100.0
+            solve_static(case, speed=0.0)  # the structure's fused tangent at rest
             solve_static(case, speed=U)
             flutter_sweep(case, np.array([U, 1.1 * U]), approach="nonlinear")
             simulate(case, speed=U, t_end=0.003, dt=1e-3, perturbation="tip-velocity=0.1")

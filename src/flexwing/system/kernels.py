@@ -157,3 +157,98 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
     for j in range(S * n_s):
         out[nf + j] = rX[j]
     return out, x[0], p[0], v1, vd1, a1, X1, Xd1, b1, root, CL, CD, CM, alpha
+
+
+@jit
+def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
+                   step):
+    """The tangent dR/dq (6F x 6F, dense) of the structure at rest by complex step, one unknown at a
+    time: internal forces and the weight of the lumped bodies (its moment S x g turns with the node).
+
+    The perturbation of unknown (node a, component d) reaches the elements that end at a and the
+    weight at a, nothing else; each of those is evaluated as the coloured complex step of
+    :func:`flexwing.numerics.cs_jacobian` evaluates it (the same kernels, the same perturbed
+    arguments, the same order of the sums at each node), so the tangent is that one, bit for bit,
+    without the elements and nodes a colour leaves unperturbed (whose imaginary parts are zero).
+    ``free_index`` (n_node,) is each node's place among the free nodes (-1: clamped);
+    ``node_elem[node_elem_ptr[n]:node_elem_ptr[n + 1]]`` the elements that end at node n, ascending."""
+    F = free.shape[0]
+    N = x.shape[0]
+    n = 6 * F
+    J = np.zeros((n, n))
+    acc = np.zeros((N, 6), np.complex128)
+    L1 = np.empty((3, 3), np.complex128)
+    Lm = np.empty((3, 3), np.complex128)
+    psi = np.empty(3, np.complex128)
+    eps = np.empty(6, np.complex128)
+    fe = np.empty(12, np.complex128)
+    R = np.empty((3, 3), np.complex128)
+    S = np.empty(3, np.complex128)
+    xa = np.empty(3, np.complex128)
+    qa = np.empty(4, np.complex128)
+    seen = np.full(N, -1, np.int64)  # the column whose rows were last written at each node
+    half = 0.5 * step
+    for fa in range(F):
+        a = free[fa]
+        for d in range(6):
+            col = 6 * fa + d
+            for c in range(3):
+                xa[c] = complex(x[a, c], 0.0)
+            if d < 3:
+                xa[d] = complex(x[a, d], step)
+                for c in range(4):
+                    qa[c] = complex(p[a, c], 0.0)
+            else:  # (1, i h e_d / 2) (x) p_a, the first-order spin of quat_first_order
+                v0 = complex(0.0, half) if d == 3 else 0j
+                v1 = complex(0.0, half) if d == 4 else 0j
+                v2 = complex(0.0, half) if d == 5 else 0j
+                qa[0], qa[1], qa[2], qa[3] = K.qmul(1.0 + 0j, v0, v1, v2, complex(p[a, 0], 0.0),
+                                                    complex(p[a, 1], 0.0), complex(p[a, 2], 0.0),
+                                                    complex(p[a, 3], 0.0))
+            for k in range(node_elem_ptr[a], node_elem_ptr[a + 1]):
+                e = node_elem[k]
+                i, j = n1[e], n2[e]
+                if i == a:
+                    a0, a1, a2, a3 = qa[0], qa[1], qa[2], qa[3]
+                    xi0, xi1, xi2 = xa[0], xa[1], xa[2]
+                else:
+                    a0, a1, a2, a3 = complex(p[i, 0], 0.0), complex(p[i, 1], 0.0), complex(p[i, 2], 0.0), \
+                        complex(p[i, 3], 0.0)
+                    xi0, xi1, xi2 = complex(x[i, 0], 0.0), complex(x[i, 1], 0.0), complex(x[i, 2], 0.0)
+                if j == a:
+                    b0, b1, b2, b3 = qa[0], qa[1], qa[2], qa[3]
+                    xj0, xj1, xj2 = xa[0], xa[1], xa[2]
+                else:
+                    b0, b1, b2, b3 = complex(p[j, 0], 0.0), complex(p[j, 1], 0.0), complex(p[j, 2], 0.0), \
+                        complex(p[j, 3], 0.0)
+                    xj0, xj1, xj2 = complex(x[j, 0], 0.0), complex(x[j, 1], 0.0), complex(x[j, 2], 0.0)
+                K.element_frame(a0, a1, a2, a3, b0, b1, b2, b3, Eq[e], L1, Lm, psi)
+                K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, L1, Lm, psi, L0[e], C[e], eps, fe)
+                for c in range(6):
+                    acc[i, c] += fe[c]
+                    acc[j, c] += fe[6 + c]
+            gm0 = gm1 = gm2 = 0j
+            if gravity_on and d >= 3:  # the weight's moment S x g, S = R(p_a) S0
+                K.qmatrix(qa[0], qa[1], qa[2], qa[3], R)
+                for c in range(3):
+                    S[c] = R[c, 0] * S0[a, 0] + R[c, 1] * S0[a, 1] + R[c, 2] * S0[a, 2]
+                gm0 = S[1] * g[2] - S[2] * g[1]
+                gm1 = S[2] * g[0] - S[0] * g[2]
+                gm2 = S[0] * g[1] - S[1] * g[0]
+            for k in range(node_elem_ptr[a], node_elem_ptr[a + 1]):
+                e = node_elem[k]
+                for side in range(2):
+                    m = n1[e] if side == 0 else n2[e]
+                    if seen[m] == col:
+                        continue
+                    seen[m] = col
+                    fm = free_index[m]
+                    if fm >= 0:  # r = f_int - applied: its imaginary part over the step
+                        for c in range(6):
+                            r = acc[m, c].imag
+                            if m == a and c >= 3:
+                                r = r - (gm0 if c == 3 else (gm1 if c == 4 else gm2)).imag
+                            J[6 * fm + c, col] = r / step
+                    for c in range(6):
+                        acc[m, c] = 0j
+    return J

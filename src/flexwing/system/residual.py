@@ -467,7 +467,55 @@ class Residual:
 
         if self.coupled_strips:  # the lifting line: every strip depends on every strip
             return cs_jacobian(fun, coupled_structural_pattern(self.topology, self.strips.elements), batched=True)
-        return cs_jacobian(fun, structural_pattern(self.topology), batched=True)
+        pattern = structural_pattern(self.topology)
+        fused = self._fused_static_tangent(state, lam, pattern)
+        if fused is not None:
+            return fused
+        return cs_jacobian(fun, pattern, batched=True)
+
+    def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
+        """The coloured complex-step tangent of the structure at rest in one compiled call
+        (:func:`flexwing.system.kernels.static_tangent`), bit for bit the same matrix, where that
+        kernel serves the residual: the compiled kernels in use, internal forces, the weight of
+        lumped bodies and dead point loads (whose tangent is zero) on a structure without hinges,
+        a real state; None elsewhere (every other load, the linear model, consistent inertia)."""
+        beam, topo = self.beam, self.topology
+        if (self.linear or self.strips is not None or topo.hinges or beam.consistent is not None
+                or self.thrust is not None or self.steady_motion is not None or self.dead_load is not None
+                or (self.point_loads and np.any(beam.load_follower))
+                or np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2):
+            return None
+        SK = compiled.kernels("system")
+        if SK is None:
+            return None
+        import scipy.sparse as sp
+
+        from flexwing.numerics import H
+        from flexwing.structure.beam import _inertia_arrays, _kernel_ends
+
+        data = beam.__dict__.get("_static_tangent_data")
+        if data is None:
+            n1, n2, Eq, L0, C = _kernel_ends(beam)
+            ends = np.concatenate((n1, n2))
+            order = np.argsort(ends, kind="stable")  # by node; each node's elements ascending
+            elem = np.concatenate((np.arange(n1.size), np.arange(n2.size)))[order]
+            counts = np.bincount(ends, minlength=beam.n_node)
+            ptr = np.zeros(beam.n_node + 1, np.int64)
+            np.cumsum(counts, out=ptr[1:])
+            index = np.full(beam.n_node, -1, np.int64)
+            index[topo.free] = np.arange(topo.free.size)
+            data = (np.ascontiguousarray(topo.free, np.int64), index, n1, n2, ptr, np.ascontiguousarray(elem, np.int64),
+                    Eq, L0, C, np.ascontiguousarray(beam.S, float), _inertia_arrays(beam)[2])
+            object.__setattr__(beam, "_static_tangent_data", data)
+        free, index, n1, n2, ptr, elem, Eq, L0, C, S0, mass = data
+        scale = lam if self.gravity_on else 0.0
+        on = bool(scale != 0.0 and np.any(beam.gravity))
+        g = np.asarray(scale * beam.gravity, float) if on else np.zeros(3)
+        J = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float), free, index,
+                              n1, n2, ptr, elem, Eq, L0, C, S0, mass, g, on, H)
+        _, row, indptr, _ = pattern.csc_layout
+        cols = np.repeat(np.arange(pattern.shape[1]), np.diff(indptr))
+        return sp.csc_matrix((J[row, cols], row.astype(np.int32), indptr), shape=pattern.shape)
 
     @property
     def coupled_strips(self) -> bool:

@@ -1,0 +1,118 @@
+"""The structure's tangent at rest in one compiled call (flexwing.system.kernels.static_tangent) is the
+coloured complex-step tangent (flexwing.numerics.cs_jacobian through the compiled kernels) bit for
+bit, wherever it serves the residual; elsewhere the coloured tangent is taken as before."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexwing import compiled
+from flexwing.analysis.static import solve_static, static_residual
+from flexwing.io.case_file import load_case, set_case_value
+from flexwing.model import Case, Clamp, Flight, Joint, Member, MemberPoint, PointLoad, Section
+from flexwing.numerics import cs_jacobian
+from flexwing.system.residual import Residual
+from flexwing.system.sparsity import structural_pattern
+
+from factories import beam_case, tip_load
+
+pytest.importorskip("numba")
+
+SEC = Section(chord=0.1, EA=693.0e6, GA_chord=231.0e6, GA_flap=231.0e6, GJ=1.0e6, EI_flap=1.0e6, EI_lag=1.0e6,
+              mass=1.0, inertia_twist=1.0)
+
+
+def geradin_cardona() -> Case:
+    """The cantilever of Geradin & Cardona (L = 10 m, 600 kN at the tip, dead): a large rotation."""
+    return beam_case(n=12, L=10.0, loads=[tip_load(force=(0.0, 0.0, 600e3))], EI=1.0e6, GJ=1.0e6, EI_lag=1.0e6,
+                     EA=693.0e6, GA_chord=231.0e6, GA_flap=231.0e6, mass=1.0, inertia_twist=1.0)
+
+
+def frame_with_weight() -> Case:
+    """Two members at a right angle, the second one running back towards the clamp's side (its
+    elements numbered from its own root), with weight, a store and a dead load."""
+    a = Member("a", ((0.0, 0.0, 0.0), (0.0, 1.0, 0.0)), 5, (SEC,))
+    b = Member("b", ((1.0, 1.0, 0.2), (0.0, 1.0, 0.0)), 4, (SEC,))
+    load = PointLoad(eta=0.0, member="b", force=(0.0, 0.0, -3e4))
+    return Case(members=(a, b), joints=(Joint(MemberPoint("a", 1.0), MemberPoint("b", 1.0)),),
+                clamps=(Clamp(MemberPoint("a", 0.0)),), loads=(load,), flight=Flight(gravity=9.81))
+
+
+CASES = {
+    "tang_dowell_store": lambda: load_case("tang_dowell_store"),  # weight, a tip store, root angle
+    "pazy": lambda: load_case("pazy"),  # point masses with offsets, weight along the span, couplings
+    "geradin_cardona": geradin_cardona,
+    "frame": frame_with_weight,
+}
+
+
+def _coloured(residual: Residual, state, lam):
+    def fun(D):
+        return residual.evaluate(residual.perturbed(state, D), load_factor=lam)[0]
+
+    return cs_jacobian(fun, structural_pattern(residual.topology), batched=True)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize("where", ["reference", "equilibrium"])
+def test_the_fused_tangent_is_the_coloured_one_bit_for_bit(name, where):
+    case = CASES[name]()
+    with compiled.use_compiled(True):
+        residual = static_residual(case, speed=0.0)
+        state = residual.reference_state()
+        if where == "equilibrium":
+            eq = solve_static(case, speed=0.0)
+            assert eq.converged
+            state = eq.state
+        for lam in (1.0, 0.37):
+            fused = residual._fused_static_tangent(state, lam, structural_pattern(residual.topology))
+            assert fused is not None
+            ref = _coloured(residual, state, lam)
+            np.testing.assert_array_equal(fused.indptr, ref.indptr)
+            np.testing.assert_array_equal(fused.indices, ref.indices)
+            np.testing.assert_array_equal(fused.data, ref.data)
+            assert np.count_nonzero(fused.data) > 0
+
+
+def test_a_static_solve_is_the_same_with_and_without_the_fused_tangent(monkeypatch):
+    case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 20)
+    with compiled.use_compiled(True):
+        fused = solve_static(case)
+        monkeypatch.setattr(Residual, "_fused_static_tangent", lambda self, *a: None)
+        plain = solve_static(case)
+    assert fused.iterations == plain.iterations
+    np.testing.assert_array_equal(fused.state.x, plain.state.x)
+    np.testing.assert_array_equal(fused.state.p, plain.state.p)
+
+
+def test_what_the_fused_tangent_does_not_serve_takes_the_coloured_one():
+    follower = beam_case(n=6, loads=[tip_load(force=(0.0, 0.0, 1.0), follower=True)])
+    flying = load_case("tang_dowell_store")
+    with compiled.use_compiled(True):
+        for residual in (static_residual(follower), static_residual(flying, speed=20.0),
+                         static_residual(flying, linear_structure=True)):
+            state = residual.reference_state()
+            assert residual._fused_static_tangent(state, 1.0, structural_pattern(residual.topology)) is None
+            assert residual.static_jacobian(state).nnz > 0
+    with compiled.use_compiled(False):  # the numpy reference has no fused tangent
+        residual = static_residual(flying)
+        state = residual.reference_state()
+        assert residual._fused_static_tangent(state, 1.0, structural_pattern(residual.topology)) is None
+
+
+def test_the_weight_turning_with_an_offset_mass_is_in_the_tangent():
+    """The Pazy wing's point masses sit off the axis: their weight's moment turns with the nodes,
+    which the tangent's rotation rows and columns hold (against the same tangent without weight,
+    which differs nowhere else)."""
+    case = load_case("pazy")
+    with compiled.use_compiled(True):
+        residual = static_residual(case, speed=0.0)
+        state = residual.reference_state()
+        pattern = structural_pattern(residual.topology)
+        weighed = residual._fused_static_tangent(state, 1.0, pattern).toarray()
+        bare = residual._fused_static_tangent(state, 0.0, pattern).toarray()  # the load factor scales the weight
+    diff = weighed - bare
+    rot = np.arange(diff.shape[0]) % 6 >= 3
+    assert np.max(np.abs(diff[np.ix_(rot, rot)])) > 0.0
+    assert np.max(np.abs(diff[~rot])) == 0.0 and np.max(np.abs(diff[:, ~rot])) == 0.0
