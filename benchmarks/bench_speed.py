@@ -10,7 +10,8 @@
   nodes, 1500-2000 steps/s on these machines);
 - static solve of the Géradin-Cardona cantilever (L = 10 m, 20 elements, 600 kN tip load; anchor:
   BeamDyn 1.2 ms);
-- static solve + 10 modes of the Tang & Dowell wing with its store, 20 elements;
+- static solve + 10 modes of the Tang & Dowell wing with its store, 20 elements (also with the
+  BLAS pools held at one thread by the benchmark, so that two trees compare like for like);
 - each of these two also with ``[solver] update = "strain"`` (Newton's corrections along the
   element strains; a tree without the key leaves the row out);
 - a 60-speed nonlinear flutter sweep of the Tang & Dowell wing with its store, 20 elements,
@@ -121,6 +122,14 @@ def main():
 
     static_modes()
     rows.append(_row("static + 10 modes, TD + store, 20 el.", _repeat(static_modes, 9), "ms", "", 1e3))
+    # like for like: the BLAS pools held at one thread by the benchmark itself, whatever the tree
+    # does (a tree that runs its small eigenproblems on two threads can be slowed by their
+    # synchronisation far more than by its own code on a shared machine)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):
+        static_modes()
+        rows.append(_row("  the same, both trees on one BLAS thread", _repeat(static_modes, 15), "ms", "", 1e3))
     strain = _with_strain_update(case)
     if strain is not None:
         def static_modes_strain():
