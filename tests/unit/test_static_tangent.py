@@ -39,7 +39,20 @@ def frame_with_weight() -> Case:
                 clamps=(Clamp(MemberPoint("a", 0.0)),), loads=(load,), flight=Flight(gravity=9.81))
 
 
+def star() -> Case:
+    """Three members meeting at one node (four elements end there), with weight and a dead load."""
+    a = Member("a", ((0.0, 0.0, 0.0), (0.0, 1.0, 0.0)), 4, (SEC,))
+    b = Member("b", ((0.0, 1.0, 0.0), (1.0, 1.0, 0.0)), 3, (SEC,))
+    c = Member("c", ((-1.0, 1.2, 0.3), (0.0, 1.0, 0.0)), 3, (SEC,))
+    d = Member("d", ((0.0, 1.0, 0.0), (0.0, 2.0, -0.2)), 3, (SEC,))
+    joints = tuple(Joint(MemberPoint("a", 1.0), MemberPoint(m, eta)) for m, eta in (("b", 0.0), ("c", 1.0), ("d", 0.0)))
+    load = PointLoad(eta=1.0, member="d", force=(0.0, 2e4, -3e4))
+    return Case(members=(a, b, c, d), joints=joints, clamps=(Clamp(MemberPoint("a", 0.0)),), loads=(load,),
+                flight=Flight(gravity=9.81))
+
+
 CASES = {
+    "star": star,
     "tang_dowell_store": lambda: load_case("tang_dowell_store"),  # weight, a tip store, root angle
     "pazy": lambda: load_case("pazy"),  # point masses with offsets, weight along the span, couplings
     "geradin_cardona": geradin_cardona,

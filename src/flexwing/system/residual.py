@@ -497,8 +497,9 @@ class Residual:
         if data is None:
             n1, n2, Eq, L0, C = _kernel_ends(beam)
             ends = np.concatenate((n1, n2))
-            order = np.argsort(ends, kind="stable")  # by node; each node's elements ascending
-            elem = np.concatenate((np.arange(n1.size), np.arange(n2.size)))[order]
+            ids = np.concatenate((np.arange(n1.size), np.arange(n2.size)))
+            order = np.lexsort((ids, ends))  # by node, each node's elements ascending (the order of the sums)
+            elem = ids[order]
             counts = np.bincount(ends, minlength=beam.n_node)
             ptr = np.zeros(beam.n_node + 1, np.int64)
             np.cumsum(counts, out=ptr[1:])
