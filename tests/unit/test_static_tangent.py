@@ -9,7 +9,7 @@ import pytest
 
 from flexwing import compiled
 from flexwing.analysis.static import solve_static, static_residual
-from flexwing.io.case_file import load_case, set_case_value
+from flexwing.io.case_file import load_case, set_case_value, set_case_values
 from flexwing.model import Case, Clamp, Flight, Joint, Member, MemberPoint, PointLoad, Section
 from flexwing.numerics import cs_jacobian
 from flexwing.system.residual import Residual
@@ -51,6 +51,22 @@ def star() -> Case:
                 flight=Flight(gravity=9.81))
 
 
+def pazy_tip_loss() -> Case:
+    """The Pazy wing with strip theory and the exponential tip loss (a tabulated NACA 0018)."""
+    return set_case_values(load_case("pazy"), [("aero.induced", "none"), ("aero.tip_loss", "exponential"),
+                                               ("aero.tip_loss_tau", 6.3)])
+
+
+def pazy_strips() -> Case:
+    return set_case_value(load_case("pazy"), "aero.induced", "none")
+
+
+AIR = {  # case, speed (m/s): strips with a tabulated static polar
+    "tang_dowell_store": (lambda: load_case("tang_dowell_store"), 20.0),
+    "tang_dowell_naca0012": (lambda: load_case("tang_dowell_naca0012"), 30.0),
+    "pazy, strip theory": (pazy_strips, 40.0),
+}
+
 CASES = {
     "star": star,
     "tang_dowell_store": lambda: load_case("tang_dowell_store"),  # weight, a tip store, root angle
@@ -88,13 +104,34 @@ def test_the_fused_tangent_is_the_coloured_one_bit_for_bit(name, where):
             assert np.count_nonzero(fused.data) > 0
 
 
-def test_a_static_solve_is_the_same_with_and_without_the_fused_tangent(monkeypatch):
+@pytest.mark.parametrize("name", sorted(AIR))
+def test_with_the_strips_in_the_air_too(name):
+    make, speed = AIR[name]
+    case = make()
+    with compiled.use_compiled(True):
+        residual = static_residual(case, speed=speed)
+        eq = solve_static(case, speed=speed)
+        assert eq.converged and residual.strips is not None
+        for state in (residual.reference_state(), eq.state):
+            for lam in (1.0, 0.37):
+                fused = residual._fused_static_tangent(state, lam, structural_pattern(residual.topology))
+                assert fused is not None
+                ref = _coloured(residual, state, lam)
+                np.testing.assert_array_equal(fused.indices, ref.indices)
+                np.testing.assert_array_equal(fused.data, ref.data)
+        # the air is in it: the same tangent without the strips differs
+        bare = static_residual(case, speed=0.0)._fused_static_tangent(eq.state, 1.0, structural_pattern(residual.topology))
+        assert np.max(np.abs(fused.toarray() - bare.toarray())) > 0.0
+
+
+@pytest.mark.parametrize("speed", [0.0, 30.0])
+def test_a_static_solve_is_the_same_with_and_without_the_fused_tangent(monkeypatch, speed):
     case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 20)
     with compiled.use_compiled(True):
-        fused = solve_static(case)
+        fused = solve_static(case, speed=speed)
         monkeypatch.setattr(Residual, "_fused_static_tangent", lambda self, *a: None)
-        plain = solve_static(case)
-    assert fused.iterations == plain.iterations
+        plain = solve_static(case, speed=speed)
+    assert fused.converged and fused.iterations == plain.iterations
     np.testing.assert_array_equal(fused.state.x, plain.state.x)
     np.testing.assert_array_equal(fused.state.p, plain.state.p)
 
@@ -103,8 +140,10 @@ def test_what_the_fused_tangent_does_not_serve_takes_the_coloured_one():
     follower = beam_case(n=6, loads=[tip_load(force=(0.0, 0.0, 1.0), follower=True)])
     flying = load_case("tang_dowell_store")
     with compiled.use_compiled(True):
-        for residual in (static_residual(follower), static_residual(flying, speed=20.0),
-                         static_residual(flying, linear_structure=True)):
+        for residual in (static_residual(follower), static_residual(flying, linear_structure=True),
+                         static_residual(load_case("pazy"), speed=40.0),  # the lifting line
+                         static_residual(pazy_tip_loss(), speed=40.0),  # tip loss
+                         static_residual(load_case("goland"), speed=100.0)):  # an analytic polar
             state = residual.reference_state()
             assert residual._fused_static_tangent(state, 1.0, structural_pattern(residual.topology)) is None
             assert residual.static_jacobian(state).nnz > 0

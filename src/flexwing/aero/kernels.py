@@ -483,8 +483,9 @@ def supports(model) -> bool:
     return name == "Wagner" or (name in ("RisoDynamicStall", "Steady", "QuasiSteady") and not model.polar.analytic)
 
 
-def run_steady(model, inp):
-    """(CL, CD, CM) of a steady or quasi-steady model on a flat batch."""
+def steady_arrays(model):
+    """(lift curve, static curves, model constants): the arrays :func:`steady_one` takes for a
+    steady or quasi-steady model (on a tabulated polar)."""
     from flexwing.aero.models import SQRT_EPS
 
     polar = model.polar
@@ -494,6 +495,12 @@ def run_steady(model, inp):
     S = _polar_arrays(polar)[0]
     c = model.constants
     mc = np.array([c.A1, c.A2, c.b1, c.b2, c.tau_p, c.tau_f, c.pitch_rate_moment, SQRT_EPS])
+    return got, S, mc
+
+
+def run_steady(model, inp):
+    """(CL, CD, CM) of a steady or quasi-steady model on a flat batch."""
+    got, S, mc = steady_arrays(model)
     arrays = (inp.U, inp.b, inp.alpha_34, inp.theta_dot, inp.theta_geo)
     dt = np.result_type(float, *arrays)
     U, b, a, td, tg = (np.ascontiguousarray(v, dtype=dt) for v in arrays)

@@ -161,22 +161,27 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
 
 @jit
 def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
-                   step):
+                   strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                   Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc, air_scale, scaled, step):
     """The tangent dR/dq (6F x 6F, dense) of the structure at rest by complex step, one unknown at a
-    time: internal forces and the weight of the lumped bodies (its moment S x g turns with the node).
+    time: internal forces, the weight of the lumped bodies (its moment S x g turns with the node)
+    and the strips' steady loads (the static polar at the 3/4-chord angle, times ``air_scale`` if
+    ``scaled``).
 
-    The perturbation of unknown (node a, component d) reaches the elements that end at a and the
-    weight at a, nothing else; each of those is evaluated as the coloured complex step of
-    :func:`flexwing.numerics.cs_jacobian` evaluates it (the same kernels, the same perturbed
-    arguments, the same order of the sums at each node), so the tangent is that one, bit for bit,
-    without the elements and nodes a colour leaves unperturbed (whose imaginary parts are zero).
-    ``free_index`` (n_node,) is each node's place among the free nodes (-1: clamped);
-    ``node_elem[node_elem_ptr[n]:node_elem_ptr[n + 1]]`` the elements that end at node n, ascending."""
+    The perturbation of unknown (node a, component d) reaches the elements that end at a, their
+    strips (through their midpoint frames: the rotations only) and the weight at a, nothing else;
+    each of those is evaluated as the coloured complex step of :func:`flexwing.numerics.cs_jacobian`
+    evaluates it (the same kernels, the same perturbed arguments, the same order of the sums at
+    each node), so the tangent is that one, bit for bit, without the elements, strips and nodes a
+    colour leaves unperturbed (whose imaginary parts are zero).  ``free_index`` (n_node,) is each
+    node's place among the free nodes (-1: clamped); ``node_elem[node_elem_ptr[n]:node_elem_ptr[n + 1]]``
+    the elements that end at node n, ascending; ``strip_of`` (n_elem,) each element's strip (-1: none)."""
     F = free.shape[0]
     N = x.shape[0]
     n = 6 * F
     J = np.zeros((n, n))
-    acc = np.zeros((N, 6), np.complex128)
+    acc = np.zeros((N, 6), np.complex128)  # internal forces
+    air = np.zeros((N, 6), np.complex128)  # the strips' loads
     L1 = np.empty((3, 3), np.complex128)
     Lm = np.empty((3, 3), np.complex128)
     psi = np.empty(3, np.complex128)
@@ -186,8 +191,14 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
     S = np.empty(3, np.complex128)
     xa = np.empty(3, np.complex128)
     qa = np.empty(4, np.complex128)
+    sd = np.empty(3, np.complex128)
+    sl = np.empty(3, np.complex128)
+    sr = np.empty(3, np.complex128)
+    se = np.empty(3, np.complex128)
+    h = np.empty(6, np.complex128)
     seen = np.full(N, -1, np.int64)  # the column whose rows were last written at each node
     half = 0.5 * step
+    z = 0j
     for fa in range(F):
         a = free[fa]
         for d in range(6):
@@ -227,6 +238,16 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                 for c in range(6):
                     acc[i, c] += fe[c]
                     acc[j, c] += fe[6 + c]
+                st = strip_of[e]
+                if st >= 0 and d >= 3:  # the strip turns with the element's midpoint frame
+                    Ur, al, td, q = A.strip_one(Lm, s_sign[st], s_a34[st], s_aac[st], speed, rho, z, z, z, False,
+                                                False, z, z, z, z, z, z, sd, sl, sr, se)
+                    cl, cd, cm = A.steady_one(Ur, complex(s_b[st], 0.0), al, td, al, False, Lx, Lc, Li, Ln, Ll, Ly,
+                                              Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc)
+                    A.strip_load_one(q, sl, sd, sr, se, cl, cd, cm, s_chord[st], s_L0[st], h)
+                    for c in range(6):
+                        air[i, c] += h[c]
+                        air[j, c] += h[c]
             gm0 = gm1 = gm2 = 0j
             if gravity_on and d >= 3:  # the weight's moment S x g, S = R(p_a) S0
                 K.qmatrix(qa[0], qa[1], qa[2], qa[3], R)
@@ -243,12 +264,14 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                         continue
                     seen[m] = col
                     fm = free_index[m]
-                    if fm >= 0:  # r = f_int - applied: its imaginary part over the step
+                    if fm >= 0:  # r = f_int - (weight + strips): its imaginary part over the step
                         for c in range(6):
-                            r = acc[m, c].imag
+                            w = 0.0
                             if m == a and c >= 3:
-                                r = r - (gm0 if c == 3 else (gm1 if c == 4 else gm2)).imag
-                            J[6 * fm + c, col] = r / step
+                                w = (gm0 if c == 3 else (gm1 if c == 4 else gm2)).imag
+                            fa_ = air[m, c] * air_scale if scaled else air[m, c]
+                            J[6 * fm + c, col] = (acc[m, c].imag - (w + fa_.imag)) / step
                     for c in range(6):
                         acc[m, c] = 0j
+                        air[m, c] = 0j
     return J

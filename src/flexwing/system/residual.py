@@ -474,16 +474,21 @@ class Residual:
         return cs_jacobian(fun, pattern, batched=True)
 
     def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
-        """The coloured complex-step tangent of the structure at rest in one compiled call
+        """The coloured complex-step tangent at rest in one compiled call
         (:func:`flexwing.system.kernels.static_tangent`), bit for bit the same matrix, where that
         kernel serves the residual: the compiled kernels in use, internal forces, the weight of
-        lumped bodies and dead point loads (whose tangent is zero) on a structure without hinges,
-        a real state; None elsewhere (every other load, the linear model, consistent inertia)."""
-        beam, topo = self.beam, self.topology
-        if (self.linear or self.strips is not None or topo.hinges or beam.consistent is not None
+        lumped bodies, dead point loads (whose tangent is zero) and strips with the static polar
+        (no lifting line, tip loss, controls or gust) on a structure without hinges, a real state;
+        None elsewhere (every other load and model, the linear model, consistent inertia)."""
+        beam, topo, strips = self.beam, self.topology, self.strips
+        if (self.linear or topo.hinges or beam.consistent is not None
                 or self.thrust is not None or self.steady_motion is not None or self.dead_load is not None
                 or (self.point_loads and np.any(beam.load_follower))
                 or np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2):
+            return None
+        if strips is not None and (strips.lifting_line is not None or strips._factor is not None
+                                   or self.controls is not None or type(strips.model).__name__ != "Steady"
+                                   or strips.model.polar.analytic or self.flow.increment(0.0) is not None):
             return None
         SK = compiled.kernels("system")
         if SK is None:
@@ -508,15 +513,36 @@ class Residual:
             data = (np.ascontiguousarray(topo.free, np.int64), index, n1, n2, ptr, np.ascontiguousarray(elem, np.int64),
                     Eq, L0, C, np.ascontiguousarray(beam.S, float), _inertia_arrays(beam)[2])
             object.__setattr__(beam, "_static_tangent_data", data)
-        free, index, n1, n2, ptr, elem, Eq, L0, C, S0, mass = data
         scale = lam if self.gravity_on else 0.0
         on = bool(scale != 0.0 and np.any(beam.gravity))
         g = np.asarray(scale * beam.gravity, float) if on else np.zeros(3)
-        J = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float), free, index,
-                              n1, n2, ptr, elem, Eq, L0, C, S0, mass, g, on, H)
+        J = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float), *data, g, on,
+                              *self._fused_strip_data(), float(lam), lam != 1.0, H)
         _, row, indptr, _ = pattern.csc_layout
         cols = np.repeat(np.arange(pattern.shape[1]), np.diff(indptr))
         return sp.csc_matrix((J[row, cols], row.astype(np.int32), indptr), shape=pattern.shape)
+
+    def _fused_strip_data(self) -> tuple:
+        """The strips' arrays of :func:`flexwing.system.kernels.static_tangent` (placeholders of
+        the right types for a residual without strips), kept on the residual."""
+        got = self.__dict__.get("_fused_strips")
+        if got is None:
+            from flexwing.aero import kernels as A
+
+            strips = self.strips
+            of = np.full(self.beam.n_elem, -1, np.int64)
+            if strips is None:
+                one = np.zeros(1)
+                got = (of, one, one, one, one, one, one, 0.0, 0.0) + A.dummy_curve() + A.dummy_curve() + (np.zeros(8),)
+            else:
+                arrays = A._strip_arrays(strips)
+                of[arrays["elem"]] = np.arange(arrays["elem"].size)
+                lift, static, mc = A.steady_arrays(strips.model)
+                got = (of, arrays["sign"], arrays["a34"], arrays["a_ac"], arrays["chord"], arrays["L0"],
+                       np.ascontiguousarray(strips.b, float), float(strips.speed), float(strips.rho)) \
+                    + tuple(lift) + tuple(static) + (mc,)
+            self._fused_strips = got
+        return got
 
     @property
     def coupled_strips(self) -> bool:
