@@ -162,8 +162,10 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
 @jit
 def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
                    strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
-                   Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc, air_scale, scaled, step):
-    """The tangent dR/dq (6F x 6F, dense) of the structure at rest by complex step, one unknown at a
+                   Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc, air_scale, scaled, step,
+                   indptr, rows):
+    """The tangent dR/dq at rest by complex step, the values (nnz,) of its compressed columns
+    (``indptr``, ``rows``: the sparsity pattern of the unknowns, each column's rows ascending), one unknown at a
     time: internal forces, the weight of the lumped bodies (its moment S x g turns with the node)
     and the strips' steady loads (the static polar at the 3/4-chord angle, times ``air_scale`` if
     ``scaled``).
@@ -178,8 +180,7 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
     the elements that end at node n, ascending; ``strip_of`` (n_elem,) each element's strip (-1: none)."""
     F = free.shape[0]
     N = x.shape[0]
-    n = 6 * F
-    J = np.zeros((n, n))
+    out = np.zeros(rows.shape[0])
     acc = np.zeros((N, 6), np.complex128)  # internal forces
     air = np.zeros((N, 6), np.complex128)  # the strips' loads
     L1 = np.empty((3, 3), np.complex128)
@@ -199,6 +200,16 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
     seen = np.full(N, -1, np.int64)  # the column whose rows were last written at each node
     half = 0.5 * step
     z = 0j
+    # the frames of the elements as they are: a translation leaves them (its columns reuse them)
+    E = n1.shape[0]
+    bL1 = np.empty((E, 3, 3), np.complex128)
+    bLm = np.empty((E, 3, 3), np.complex128)
+    bpsi = np.empty((E, 3), np.complex128)
+    for e in range(E):
+        i, j = n1[e], n2[e]
+        K.element_frame(complex(p[i, 0], 0.0), complex(p[i, 1], 0.0), complex(p[i, 2], 0.0), complex(p[i, 3], 0.0),
+                        complex(p[j, 0], 0.0), complex(p[j, 1], 0.0), complex(p[j, 2], 0.0), complex(p[j, 3], 0.0),
+                        Eq[e], bL1[e], bLm[e], bpsi[e])
     for fa in range(F):
         a = free[fa]
         for d in range(6):
@@ -233,8 +244,11 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                     b0, b1, b2, b3 = complex(p[j, 0], 0.0), complex(p[j, 1], 0.0), complex(p[j, 2], 0.0), \
                         complex(p[j, 3], 0.0)
                     xj0, xj1, xj2 = complex(x[j, 0], 0.0), complex(x[j, 1], 0.0), complex(x[j, 2], 0.0)
-                K.element_frame(a0, a1, a2, a3, b0, b1, b2, b3, Eq[e], L1, Lm, psi)
-                K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, L1, Lm, psi, L0[e], C[e], eps, fe)
+                if d < 3:
+                    K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, bL1[e], bLm[e], bpsi[e], L0[e], C[e], eps, fe)
+                else:
+                    K.element_frame(a0, a1, a2, a3, b0, b1, b2, b3, Eq[e], L1, Lm, psi)
+                    K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, L1, Lm, psi, L0[e], C[e], eps, fe)
                 for c in range(6):
                     acc[i, c] += fe[c]
                     acc[j, c] += fe[6 + c]
@@ -265,13 +279,17 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                     seen[m] = col
                     fm = free_index[m]
                     if fm >= 0:  # r = f_int - (weight + strips): its imaginary part over the step
-                        for c in range(6):
+                        at = indptr[col]
+                        end = indptr[col + 1]
+                        while at < end and rows[at] != 6 * fm:  # the first of the node's six rows here
+                            at += 1
+                        for c in range(6 if at + 5 < end else 0):
                             w = 0.0
                             if m == a and c >= 3:
                                 w = (gm0 if c == 3 else (gm1 if c == 4 else gm2)).imag
                             fa_ = air[m, c] * air_scale if scaled else air[m, c]
-                            J[6 * fm + c, col] = (acc[m, c].imag - (w + fa_.imag)) / step
+                            out[at + c] = (acc[m, c].imag - (w + fa_.imag)) / step
                     for c in range(6):
                         acc[m, c] = 0j
                         air[m, c] = 0j
-    return J
+    return out

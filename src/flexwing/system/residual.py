@@ -516,11 +516,11 @@ class Residual:
         scale = lam if self.gravity_on else 0.0
         on = bool(scale != 0.0 and np.any(beam.gravity))
         g = np.asarray(scale * beam.gravity, float) if on else np.zeros(3)
-        J = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float), *data, g, on,
-                              *self._fused_strip_data(), float(lam), lam != 1.0, H)
         _, row, indptr, _ = pattern.csc_layout
-        cols = np.repeat(np.arange(pattern.shape[1]), np.diff(indptr))
-        return sp.csc_matrix((J[row, cols], row.astype(np.int32), indptr), shape=pattern.shape)
+        rows = row.astype(np.int32)
+        values = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float), *data, g,
+                                   on, *self._fused_strip_data(), float(lam), lam != 1.0, H, indptr, rows)
+        return sp.csc_matrix((values, rows, indptr), shape=pattern.shape)
 
     def _fused_strip_data(self) -> tuple:
         """The strips' arrays of :func:`flexwing.system.kernels.static_tangent` (placeholders of
