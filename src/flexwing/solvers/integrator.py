@@ -252,13 +252,14 @@ class GeneralisedAlpha:
         Xd1 = ((1.0 - am) * b1 + am * s.b - af * s.Xdot) / (1.0 - af)
         return state, v1, vd1, a1, X1, Xd1, b1
 
-    def _fused(self, s: StepState, z: np.ndarray, h: float):
-        """The system's fused compiled step (residual, state parts, diagnostics), or None."""
+    def _fused(self, s: StepState, z: np.ndarray, h: float, forces: bool = True):
+        """The system's fused compiled step (residual, state parts, diagnostics), or None; without
+        ``forces`` the state parts only."""
         fused = getattr(self.sys, "fused_step", None)
         if fused is None:
             return None
         o = self.opt
-        return fused(s, z, h, np.array([o.beta, o.gamma, o.alpha_m, o.alpha_f]))
+        return fused(s, z, h, np.array([o.beta, o.gamma, o.alpha_m, o.alpha_f]), forces)
 
     def residual(self, s: StepState, z: np.ndarray, h: float, diagnostics: bool = False, node: bool = False):
         if not node:
@@ -393,7 +394,7 @@ class GeneralisedAlpha:
         return self._accept(s, z, h), diag
 
     def _accept(self, s: StepState, z: np.ndarray, h: float) -> StepState:
-        out = self._fused(s, z, h)
+        out = self._fused(s, z, h, forces=False)  # the configuration and rates of z (its forces are not needed)
         if out is not None:
             x, p, v1, vd1, a1, X1, Xd1, b1 = out[1]
             phi = np.array(s.phi, float)

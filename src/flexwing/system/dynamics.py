@@ -250,9 +250,10 @@ class Dynamics:
         self._fused = tuple(data)
         return self._fused
 
-    def fused_step(self, s, z: np.ndarray, h: float, coef: np.ndarray):
+    def fused_step(self, s, z: np.ndarray, h: float, coef: np.ndarray, forces: bool = True):
         """(residual rows in the chart's frames, state parts, diagnostics) of one step by the fused
-        compiled kernel (:mod:`flexwing.system.kernels`), or None where it does not apply."""
+        compiled kernel (:mod:`flexwing.system.kernels`), or None where it does not apply; without
+        ``forces`` the state parts only (the residual and diagnostics zero)."""
         from flexwing import compiled
 
         data = self._fused_data() if compiled.enabled() else None
@@ -260,7 +261,8 @@ class Dynamics:
             return None
         from flexwing.system.kernels import step_residual
 
-        out = step_residual(z, float(h), coef, self.frames(s), s.x, s.p, s.v, s.a, s.vdot, s.X, s.b, s.Xdot, *data)
+        out = step_residual(z, float(h), coef, self.frames(s), s.x, s.p, s.v, s.a, s.vdot, s.X, s.b, s.Xdot, *data,
+                            bool(forces))
         r, x, p, v1, vd1, a1, X1, Xd1, b1, root, CL, CD, CM, alpha = out
         diag = {"root_load": root, "cl": CL, "cd": CD, "cm": CM, "alpha": alpha}
         return r, (x, p, v1, vd1, a1, X1, Xd1, b1), diag

@@ -32,8 +32,9 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
                   free, fixed, x_fixed, br_start, br_ptr, br_elem, br_node, br_row,
                   n1, n2, Eq, L0, C, S0, J0, mass, dW, g, damp, has_damp,
                   model, s_elem, s_n1, s_n2, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
-                  Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc):
-    """(r, x, p, v1, vd1, a1, X1, Xd1, b1, root load (6,), CL, CD, CM, alpha_34) of a step.
+                  Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc, forces):
+    """(r, x, p, v1, vd1, a1, X1, Xd1, b1, root load (6,), CL, CD, CM, alpha_34) of a step; without
+    ``forces`` only the configuration and the rates (the rest zero: what an accepted step keeps).
 
     ``coef`` = (beta, gamma, alpha_m, alpha_f); ``model`` 0: no strips, 2: Wagner, 4: Risø.
     ``S0`` are the bodies' kinetic first moments and ``dW`` (n_node, 3) what the weight's differ by
@@ -105,6 +106,9 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
         for a in range(6):
             vn[0, free[r], a] = v1[6 * r + a]
             vdn[0, free[r], a] = vd1[6 * r + a]
+    if not forces:
+        return (np.zeros(nf + S * n_s), x[0], p[0], v1, vd1, a1, X1, Xd1, b1, np.zeros(6), np.zeros(S), np.zeros(S),
+                np.zeros(S), np.zeros(S))
     # forces
     _, _, _, f = K.element_forces(x, L1, Lm, psi_e, n1, n2, L0, C, N)
     fin = K.inertia_forces(p, S0, J0, mass, g, vn, vdn)
