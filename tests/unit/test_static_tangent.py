@@ -168,3 +168,29 @@ def test_the_weight_turning_with_an_offset_mass_is_in_the_tangent():
     rot = np.arange(diff.shape[0]) % 6 >= 3
     assert np.max(np.abs(diff[np.ix_(rot, rot)])) > 0.0
     assert np.max(np.abs(diff[~rot])) == 0.0 and np.max(np.abs(diff[:, ~rot])) == 0.0
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_chart_directions_are_those_of_the_residual_bit_for_bit(name):
+    """The directional derivatives of the strain chart (flexwing.system.linear.chart_matrices), one
+    complex-step state per chart coordinate, by the kernel that evaluates only the perturbed
+    elements and nodes: the rows of Residual.evaluate, bit for bit, about the equilibrium."""
+    from flexwing.numerics import H
+    from flexwing.solvers.integrator import StepState
+    from flexwing.system.dynamics import Dynamics
+
+    case = CASES[name]()
+    with compiled.use_compiled(True):
+        eq = solve_static(case, speed=0.0)
+        residual = Residual(case, eq.beam)
+        n = residual.n_dof
+        dyn = Dynamics(residual)
+        zero = np.zeros(n)
+        X = np.zeros((dyn.X_shape[0], 0))
+        s = StepState(0.0, eq.state.x, eq.state.p, zero, zero, zero, X, X, X, None, eq.state.phi)
+        moved, _ = dyn.configuration(s, dyn.chart_coordinates(s, zero) + 1j * H * np.eye(n), 0.0, chart=True)
+        for lam in (1.0, 0.37):
+            fused = residual.perturbed_rows(moved, lam)
+            plain = residual.evaluate(moved, load_factor=lam)[0].imag / H
+            np.testing.assert_array_equal(fused, plain)
+            assert np.count_nonzero(fused) > n

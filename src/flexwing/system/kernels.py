@@ -297,3 +297,61 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                         acc[m, c] = 0j
                         air[m, c] = 0j
     return out
+
+
+@jit
+def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_on, step):
+    """Im R / step (B, 6F) of the structure at rest (internal forces minus the weight of the
+    lumped bodies) in B complex-step states x (B, N, 3), p (B, N, 4) with their element frames
+    (B, E, ...): what :meth:`flexwing.system.residual.Residual.evaluate` gives them, bit for bit,
+    computed only where a state carries a perturbation.  An element whose frames and position
+    difference have no imaginary part (a rigid translation of it, or nothing) adds none to the
+    sums at its nodes, nor does the weight of a node whose rotation has none; the others are
+    evaluated by the same kernels in the same order."""
+    B, N, E = x.shape[0], x.shape[1], n1.shape[0]
+    F = free.shape[0]
+    out = np.zeros((B, 6 * F))
+    acc = np.zeros((N, 6), np.complex128)
+    eps = np.empty(6, np.complex128)
+    fe = np.empty(12, np.complex128)
+    R = np.empty((3, 3), np.complex128)
+    S = np.empty(3, np.complex128)
+    W = np.zeros((N, 3))
+    for k in range(B):
+        for e in range(E):
+            i, j = n1[e], n2[e]
+            d0 = x[k, j, 0] - x[k, i, 0]
+            d1 = x[k, j, 1] - x[k, i, 1]
+            d2 = x[k, j, 2] - x[k, i, 2]
+            quiet = d0.imag == 0.0 and d1.imag == 0.0 and d2.imag == 0.0
+            for a in range(3):
+                if psi[k, e, a].imag != 0.0:
+                    quiet = False
+                for b in range(3):
+                    if L1[k, e, a, b].imag != 0.0 or Lm[k, e, a, b].imag != 0.0:
+                        quiet = False
+            if quiet:
+                continue
+            K.element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe)
+            for c in range(6):
+                acc[i, c] += fe[c]
+                acc[j, c] += fe[6 + c]
+        for n in range(N):
+            W[n, 0] = W[n, 1] = W[n, 2] = 0.0
+            if gravity_on and (p[k, n, 0].imag != 0.0 or p[k, n, 1].imag != 0.0 or p[k, n, 2].imag != 0.0
+                               or p[k, n, 3].imag != 0.0):
+                K.qmatrix(p[k, n, 0], p[k, n, 1], p[k, n, 2], p[k, n, 3], R)
+                for a in range(3):
+                    S[a] = R[a, 0] * S0[n, 0] + R[a, 1] * S0[n, 1] + R[a, 2] * S0[n, 2]
+                W[n, 0] = (S[1] * g[2] - S[2] * g[1]).imag
+                W[n, 1] = (S[2] * g[0] - S[0] * g[2]).imag
+                W[n, 2] = (S[0] * g[1] - S[1] * g[0]).imag
+        for r in range(F):
+            n = free[r]
+            for c in range(6):
+                w = W[n, c - 3] if c >= 3 else 0.0
+                out[k, 6 * r + c] = (acc[n, c].imag - w) / step
+        for n in range(N):
+            for c in range(6):
+                acc[n, c] = 0j
+    return out

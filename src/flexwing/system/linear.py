@@ -139,7 +139,7 @@ def chart_matrices(residual: Residual, state: BeamState, *, load_factor: float =
     y0 = dyn.chart_coordinates(s, zero)
     moved, dq = dyn.configuration(s, y0 + 1j * H * np.eye(n), 0.0, chart=True)
     T = (dq.imag / H).T
-    KT = (residual.evaluate(moved, load_factor=load_factor)[0].imag / H).T
+    KT = residual.perturbed_rows(moved, load_factor).T
     M = residual.mass_matrix(state)
     return T.T @ KT, T.T @ M @ T, T
 

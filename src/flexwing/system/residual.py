@@ -522,6 +522,35 @@ class Residual:
                                    on, *self._fused_strip_data(), float(lam), lam != 1.0, H, indptr, rows)
         return sp.csc_matrix((values, rows, indptr), shape=pattern.shape)
 
+    def perturbed_rows(self, states: BeamState, load_factor: float = 1.0) -> np.ndarray:
+        """Im R / H (B, n_dof) at rest of a batch of complex-step states (directional derivatives):
+        by :func:`flexwing.system.kernels.perturbed_rows` where it serves the residual (the
+        structure in vacuo as :meth:`_fused_static_tangent` serves it), bit for bit the rows of
+        :meth:`evaluate`; by :meth:`evaluate` elsewhere."""
+        from flexwing.numerics import H
+
+        beam, topo = self.beam, self.topology
+        SK = None
+        if not (self.linear or topo.hinges or beam.consistent is not None or self.strips is not None
+                or self.thrust is not None or self.steady_motion is not None or self.dead_load is not None
+                or (self.point_loads and np.any(beam.load_follower)) or states.x.ndim != 3
+                or not np.iscomplexobj(states.x) or not np.iscomplexobj(states.p)):
+            SK = compiled.kernels("system")
+        if SK is None:
+            return self.evaluate(states, load_factor=load_factor)[0].imag / H
+        from flexwing.structure.beam import _inertia_arrays, _kernel_ends, element_frames
+
+        f = element_frames(beam, states)
+        n1, n2, _, L0, C = _kernel_ends(beam)
+        scale = load_factor if self.gravity_on else 0.0
+        on = bool(scale != 0.0 and np.any(beam.gravity))
+        g = np.asarray(scale * beam.gravity, float) if on else np.zeros(3)
+        dt = np.complex128
+        return SK.perturbed_rows(np.ascontiguousarray(states.x, dt), np.ascontiguousarray(states.p, dt),
+                                 np.ascontiguousarray(f.Lambda_1, dt), np.ascontiguousarray(f.Lambda_m, dt),
+                                 np.ascontiguousarray(f.psi, dt), np.ascontiguousarray(topo.free, np.int64), n1, n2,
+                                 L0, C, np.ascontiguousarray(beam.S, float), _inertia_arrays(beam)[2], g, on, H)
+
     def _fused_strip_data(self) -> tuple:
         """The strips' arrays of :func:`flexwing.system.kernels.static_tangent` (placeholders of
         the right types for a residual without strips), kept on the residual."""
