@@ -76,6 +76,15 @@ CASES = {
 }
 
 
+def _assert_same(fused, ref):
+    """The same sparse matrix, bit for bit: pattern and values."""
+    assert fused is not None
+    np.testing.assert_array_equal(fused.indptr, ref.indptr)
+    np.testing.assert_array_equal(fused.indices, ref.indices)
+    np.testing.assert_array_equal(fused.data, ref.data)
+    assert np.count_nonzero(fused.data) > 0
+
+
 def _coloured(residual: Residual, state, lam):
     def fun(D):
         return residual.evaluate(residual.perturbed(state, D), load_factor=lam)[0]
@@ -95,13 +104,8 @@ def test_the_fused_tangent_is_the_coloured_one_bit_for_bit(name, where):
             assert eq.converged
             state = eq.state
         for lam in (1.0, 0.37):
-            fused = residual._fused_static_tangent(state, lam, structural_pattern(residual.topology))
-            assert fused is not None
-            ref = _coloured(residual, state, lam)
-            np.testing.assert_array_equal(fused.indptr, ref.indptr)
-            np.testing.assert_array_equal(fused.indices, ref.indices)
-            np.testing.assert_array_equal(fused.data, ref.data)
-            assert np.count_nonzero(fused.data) > 0
+            _assert_same(residual._fused_static_tangent(state, lam, structural_pattern(residual.topology)),
+                         _coloured(residual, state, lam))
 
 
 @pytest.mark.parametrize("name", sorted(AIR))
@@ -115,10 +119,7 @@ def test_with_the_strips_in_the_air_too(name):
         for state in (residual.reference_state(), eq.state):
             for lam in (1.0, 0.37):
                 fused = residual._fused_static_tangent(state, lam, structural_pattern(residual.topology))
-                assert fused is not None
-                ref = _coloured(residual, state, lam)
-                np.testing.assert_array_equal(fused.indices, ref.indices)
-                np.testing.assert_array_equal(fused.data, ref.data)
+                _assert_same(fused, _coloured(residual, state, lam))
         # the air is in it: the same tangent without the strips differs
         bare = static_residual(case, speed=0.0)._fused_static_tangent(eq.state, 1.0, structural_pattern(residual.topology))
         assert np.max(np.abs(fused.toarray() - bare.toarray())) > 0.0

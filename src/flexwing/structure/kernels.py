@@ -199,6 +199,12 @@ def element_force(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f):
 
 
 @jit
+def element_dx(x, k, i, j):
+    """dx = x_j - x_i of an element from nodes i to j, in state k of a batch x (B, n_node, 3)."""
+    return x[k, j, 0] - x[k, i, 0], x[k, j, 1] - x[k, i, 1], x[k, j, 2] - x[k, i, 2]
+
+
+@jit
 def element_forces(x, L1, Lm, psi, n1, n2, L0, C, n_node):
     """(dx, Gamma, kappa, nodal internal forces (B, n_node, 6))."""
     B = x.shape[0]
@@ -212,9 +218,7 @@ def element_forces(x, L1, Lm, psi, n1, n2, L0, C, n_node):
     for k in range(B):
         for e in range(E):
             i, j = n1[e], n2[e]
-            d0 = x[k, j, 0] - x[k, i, 0]
-            d1 = x[k, j, 1] - x[k, i, 1]
-            d2 = x[k, j, 2] - x[k, i, 2]
+            d0, d1, d2 = element_dx(x, k, i, j)
             dx[k, e, 0], dx[k, e, 1], dx[k, e, 2] = d0, d1, d2
             element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe)
             for a in range(3):

@@ -164,6 +164,16 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
 
 
 @jit
+def _end(n, a, qa, xa, p, x):
+    """Quaternion and position (complex) of node ``n`` of an element: the perturbed ones ``qa, xa``
+    of node ``a``, or the node's own."""
+    if n == a:
+        return qa[0], qa[1], qa[2], qa[3], xa[0], xa[1], xa[2]
+    return (complex(p[n, 0], 0.0), complex(p[n, 1], 0.0), complex(p[n, 2], 0.0), complex(p[n, 3], 0.0),
+            complex(x[n, 0], 0.0), complex(x[n, 1], 0.0), complex(x[n, 2], 0.0))
+
+
+@jit
 def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
                    strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
                    Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc, air_scale, scaled, step,
@@ -234,20 +244,8 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
             for k in range(node_elem_ptr[a], node_elem_ptr[a + 1]):
                 e = node_elem[k]
                 i, j = n1[e], n2[e]
-                if i == a:
-                    a0, a1, a2, a3 = qa[0], qa[1], qa[2], qa[3]
-                    xi0, xi1, xi2 = xa[0], xa[1], xa[2]
-                else:
-                    a0, a1, a2, a3 = complex(p[i, 0], 0.0), complex(p[i, 1], 0.0), complex(p[i, 2], 0.0), \
-                        complex(p[i, 3], 0.0)
-                    xi0, xi1, xi2 = complex(x[i, 0], 0.0), complex(x[i, 1], 0.0), complex(x[i, 2], 0.0)
-                if j == a:
-                    b0, b1, b2, b3 = qa[0], qa[1], qa[2], qa[3]
-                    xj0, xj1, xj2 = xa[0], xa[1], xa[2]
-                else:
-                    b0, b1, b2, b3 = complex(p[j, 0], 0.0), complex(p[j, 1], 0.0), complex(p[j, 2], 0.0), \
-                        complex(p[j, 3], 0.0)
-                    xj0, xj1, xj2 = complex(x[j, 0], 0.0), complex(x[j, 1], 0.0), complex(x[j, 2], 0.0)
+                a0, a1, a2, a3, xi0, xi1, xi2 = _end(i, a, qa, xa, p, x)
+                b0, b1, b2, b3, xj0, xj1, xj2 = _end(j, a, qa, xa, p, x)
                 if d < 3:
                     K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, bL1[e], bLm[e], bpsi[e], L0[e], C[e], eps, fe)
                 else:
@@ -320,9 +318,7 @@ def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_
     for k in range(B):
         for e in range(E):
             i, j = n1[e], n2[e]
-            d0 = x[k, j, 0] - x[k, i, 0]
-            d1 = x[k, j, 1] - x[k, i, 1]
-            d2 = x[k, j, 2] - x[k, i, 2]
+            d0, d1, d2 = K.element_dx(x, k, i, j)
             quiet = d0.imag == 0.0 and d1.imag == 0.0 and d2.imag == 0.0
             for a in range(3):
                 if psi[k, e, a].imag != 0.0:
