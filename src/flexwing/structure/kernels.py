@@ -284,6 +284,16 @@ def inertia_forces(p, S0, J0, mass, g, v, vd):
 
 
 @jit
+def weight_moment(q0, q1, q2, q3, S0n, g, R, S):
+    """The moment S x g of a body's weight, S = R(q) S0n its first moment about the node turned by
+    the node's rotation q (R, S: 3 x 3 and 3 scratch arrays)."""
+    qmatrix(q0, q1, q2, q3, R)
+    for a in range(3):
+        S[a] = R[a, 0] * S0n[0] + R[a, 1] * S0n[1] + R[a, 2] * S0n[2]
+    return S[1] * g[2] - S[2] * g[1], S[2] * g[0] - S[0] * g[2], S[0] * g[1] - S[1] * g[0]
+
+
+@jit
 def gravity_forces(p, S0, mass, g):
     """Gravity on the lumped bodies (B, n_node, 6): force m g, moment S x g with S = R(p) S0."""
     B, N = p.shape[0], p.shape[1]
@@ -292,14 +302,10 @@ def gravity_forces(p, S0, mass, g):
     S = np.empty(3, p.dtype)
     for k in range(B):
         for n in range(N):
-            qmatrix(p[k, n, 0], p[k, n, 1], p[k, n, 2], p[k, n, 3], R)
-            for a in range(3):
-                S[a] = R[a, 0] * S0[n, 0] + R[a, 1] * S0[n, 1] + R[a, 2] * S0[n, 2]
             m = mass[n]
             out[k, n, 0] = m * g[0]
             out[k, n, 1] = m * g[1]
             out[k, n, 2] = m * g[2]
-            out[k, n, 3] = S[1] * g[2] - S[2] * g[1]
-            out[k, n, 4] = S[2] * g[0] - S[0] * g[2]
-            out[k, n, 5] = S[0] * g[1] - S[1] * g[0]
+            out[k, n, 3], out[k, n, 4], out[k, n, 5] = weight_moment(p[k, n, 0], p[k, n, 1], p[k, n, 2], p[k, n, 3],
+                                                                     S0[n], g, R, S)
     return out

@@ -265,13 +265,8 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                         air[i, c] += h[c]
                         air[j, c] += h[c]
             gm0 = gm1 = gm2 = 0j
-            if gravity_on and d >= 3:  # the weight's moment S x g, S = R(p_a) S0
-                K.qmatrix(qa[0], qa[1], qa[2], qa[3], R)
-                for c in range(3):
-                    S[c] = R[c, 0] * S0[a, 0] + R[c, 1] * S0[a, 1] + R[c, 2] * S0[a, 2]
-                gm0 = S[1] * g[2] - S[2] * g[1]
-                gm1 = S[2] * g[0] - S[0] * g[2]
-                gm2 = S[0] * g[1] - S[1] * g[0]
+            if gravity_on and d >= 3:  # the weight's moment turns with the node
+                gm0, gm1, gm2 = K.weight_moment(qa[0], qa[1], qa[2], qa[3], S0[a], g, R, S)
             for k in range(node_elem_ptr[a], node_elem_ptr[a + 1]):
                 e = node_elem[k]
                 for side in range(2):
@@ -289,8 +284,8 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                             w = 0.0
                             if m == a and c >= 3:
                                 w = (gm0 if c == 3 else (gm1 if c == 4 else gm2)).imag
-                            fa_ = air[m, c] * air_scale if scaled else air[m, c]
-                            out[at + c] = (acc[m, c].imag - (w + fa_.imag)) / step
+                            fs = air[m, c] * air_scale if scaled else air[m, c]
+                            out[at + c] = (acc[m, c].imag - (w + fs.imag)) / step
                     for c in range(6):
                         acc[m, c] = 0j
                         air[m, c] = 0j
@@ -336,12 +331,8 @@ def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_
             W[n, 0] = W[n, 1] = W[n, 2] = 0.0
             if gravity_on and (p[k, n, 0].imag != 0.0 or p[k, n, 1].imag != 0.0 or p[k, n, 2].imag != 0.0
                                or p[k, n, 3].imag != 0.0):
-                K.qmatrix(p[k, n, 0], p[k, n, 1], p[k, n, 2], p[k, n, 3], R)
-                for a in range(3):
-                    S[a] = R[a, 0] * S0[n, 0] + R[a, 1] * S0[n, 1] + R[a, 2] * S0[n, 2]
-                W[n, 0] = (S[1] * g[2] - S[2] * g[1]).imag
-                W[n, 1] = (S[2] * g[0] - S[0] * g[2]).imag
-                W[n, 2] = (S[0] * g[1] - S[1] * g[0]).imag
+                m0, m1, m2 = K.weight_moment(p[k, n, 0], p[k, n, 1], p[k, n, 2], p[k, n, 3], S0[n], g, R, S)
+                W[n, 0], W[n, 1], W[n, 2] = m0.imag, m1.imag, m2.imag
         for r in range(F):
             n = free[r]
             for c in range(6):

@@ -476,80 +476,87 @@ class Residual:
     def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
         """The coloured complex-step tangent at rest in one compiled call
         (:func:`flexwing.system.kernels.static_tangent`), bit for bit the same matrix, where that
-        kernel serves the residual: the compiled kernels in use, internal forces, the weight of
-        lumped bodies, dead point loads (whose tangent is zero) and strips with the static polar
-        (no lifting line, tip loss, controls or gust) on a structure without hinges, a real state;
-        None elsewhere (every other load and model, the linear model, consistent inertia)."""
-        beam, topo, strips = self.beam, self.topology, self.strips
-        if (self.linear or topo.hinges or beam.consistent is not None
-                or self.thrust is not None or self.steady_motion is not None or self.dead_load is not None
-                or (self.point_loads and np.any(beam.load_follower))
-                or np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2):
-            return None
-        if strips is not None and (strips.lifting_line is not None or strips._factor is not None
-                                   or self.controls is not None or type(strips.model).__name__ != "Steady"
-                                   or strips.model.polar.analytic or self.flow.increment(0.0) is not None):
-            return None
-        SK = compiled.kernels("system")
-        if SK is None:
+        kernel serves the residual (:meth:`_fused_kernels`, and strips with the static polar of a
+        tabulated airfoil, without lifting line, tip loss, controls or gust) and the state is real;
+        None elsewhere."""
+        SK = self._fused_kernels()
+        strips = self.strips
+        if (SK is None or np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2
+                or strips is not None and (strips.lifting_line is not None or strips._factor is not None
+                                           or self.controls is not None or type(strips.model).__name__ != "Steady"
+                                           or strips.model.polar.analytic or self.flow.increment(0.0) is not None)):
             return None
         import scipy.sparse as sp
 
         from flexwing.numerics import H
-        from flexwing.structure.beam import _inertia_arrays, _kernel_ends
 
-        data = beam.__dict__.get("_static_tangent_data")
-        if data is None:
-            n1, n2, Eq, L0, C = _kernel_ends(beam)
-            ends = np.concatenate((n1, n2))
-            ids = np.concatenate((np.arange(n1.size), np.arange(n2.size)))
-            order = np.lexsort((ids, ends))  # by node, each node's elements ascending (the order of the sums)
-            elem = ids[order]
-            counts = np.bincount(ends, minlength=beam.n_node)
-            ptr = np.zeros(beam.n_node + 1, np.int64)
-            np.cumsum(counts, out=ptr[1:])
-            index = np.full(beam.n_node, -1, np.int64)
-            index[topo.free] = np.arange(topo.free.size)
-            data = (np.ascontiguousarray(topo.free, np.int64), index, n1, n2, ptr, np.ascontiguousarray(elem, np.int64),
-                    Eq, L0, C, np.ascontiguousarray(beam.S, float), _inertia_arrays(beam)[2])
-            object.__setattr__(beam, "_static_tangent_data", data)
-        scale = lam if self.gravity_on else 0.0
-        on = bool(scale != 0.0 and np.any(beam.gravity))
-        g = np.asarray(scale * beam.gravity, float) if on else np.zeros(3)
         _, row, indptr, _ = pattern.csc_layout
         rows = row.astype(np.int32)
-        values = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float), *data, g,
-                                   on, *self._fused_strip_data(), float(lam), lam != 1.0, H, indptr, rows)
+        values = SK.static_tangent(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float),
+                                   *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam),
+                                   lam != 1.0, H, indptr, rows)
         return sp.csc_matrix((values, rows, indptr), shape=pattern.shape)
 
     def perturbed_rows(self, states: BeamState, load_factor: float = 1.0) -> np.ndarray:
         """Im R / H (B, n_dof) at rest of a batch of complex-step states (directional derivatives):
         by :func:`flexwing.system.kernels.perturbed_rows` where it serves the residual (the
-        structure in vacuo as :meth:`_fused_static_tangent` serves it), bit for bit the rows of
-        :meth:`evaluate`; by :meth:`evaluate` elsewhere."""
+        structure in vacuo, :meth:`_fused_kernels`), bit for bit the rows of :meth:`evaluate`; by
+        :meth:`evaluate` elsewhere."""
         from flexwing.numerics import H
 
-        beam, topo = self.beam, self.topology
-        SK = None
-        if not (self.linear or topo.hinges or beam.consistent is not None or self.strips is not None
-                or self.thrust is not None or self.steady_motion is not None or self.dead_load is not None
-                or (self.point_loads and np.any(beam.load_follower)) or states.x.ndim != 3
-                or not np.iscomplexobj(states.x) or not np.iscomplexobj(states.p)):
-            SK = compiled.kernels("system")
-        if SK is None:
+        SK = self._fused_kernels() if self.strips is None else None
+        if SK is None or states.x.ndim != 3 or not np.iscomplexobj(states.x) or not np.iscomplexobj(states.p):
             return self.evaluate(states, load_factor=load_factor)[0].imag / H
-        from flexwing.structure.beam import _inertia_arrays, _kernel_ends, element_frames
+        from flexwing.structure.beam import element_frames
 
-        f = element_frames(beam, states)
-        n1, n2, _, L0, C = _kernel_ends(beam)
-        scale = load_factor if self.gravity_on else 0.0
-        on = bool(scale != 0.0 and np.any(beam.gravity))
-        g = np.asarray(scale * beam.gravity, float) if on else np.zeros(3)
+        f = element_frames(self.beam, states)
+        free, _, n1, n2, _, _, _, L0, C, S0, mass = self._fused_beam_data()
         dt = np.complex128
         return SK.perturbed_rows(np.ascontiguousarray(states.x, dt), np.ascontiguousarray(states.p, dt),
                                  np.ascontiguousarray(f.Lambda_1, dt), np.ascontiguousarray(f.Lambda_m, dt),
-                                 np.ascontiguousarray(f.psi, dt), np.ascontiguousarray(topo.free, np.int64), n1, n2,
-                                 L0, C, np.ascontiguousarray(beam.S, float), _inertia_arrays(beam)[2], g, on, H)
+                                 np.ascontiguousarray(f.psi, dt), free, n1, n2, L0, C, S0, mass,
+                                 *self._weight(load_factor), H)
+
+    def _fused_kernels(self):
+        """The compiled kernels of :mod:`flexwing.system.kernels` where the fused evaluations at
+        rest serve this residual's structure: internal forces, the weight of lumped bodies and dead
+        point loads (whose tangent is zero) on a structure without hinges; None elsewhere (the
+        numpy reference, the linear model, consistent inertia, follower and other loads)."""
+        beam = self.beam
+        if (self.linear or self.topology.hinges or beam.consistent is not None or self.thrust is not None
+                or self.steady_motion is not None or self.dead_load is not None
+                or (self.point_loads and np.any(beam.load_follower))):
+            return None
+        return compiled.kernels("system")
+
+    def _weight(self, load_factor: float) -> tuple:
+        """(g, on): the gravity the static residual applies at ``load_factor``, and whether any."""
+        scale = load_factor if self.gravity_on else 0.0
+        on = bool(scale != 0.0 and np.any(self.beam.gravity))
+        return (np.asarray(scale * self.beam.gravity, float) if on else np.zeros(3)), on
+
+    def _fused_beam_data(self) -> tuple:
+        """The structure's arrays of the fused kernels (kept on the beam model): (free nodes, each
+        node's place among them, element ends n1 and n2, for each node the elements that end at it
+        (pointers and list, ascending: the order of the sums), element frames, lengths, stiffness,
+        the weight's first moments, masses)."""
+        beam, topo = self.beam, self.topology
+        data = beam.__dict__.get("_fused_beam_data")
+        if data is None:
+            from flexwing.structure.beam import _inertia_arrays, _kernel_ends
+
+            n1, n2, Eq, L0, C = _kernel_ends(beam)
+            ends = np.concatenate((n1, n2))
+            ids = np.concatenate((np.arange(n1.size), np.arange(n2.size)))
+            elem = ids[np.lexsort((ids, ends))]  # by node, each node's elements ascending
+            ptr = np.zeros(beam.n_node + 1, np.int64)
+            np.cumsum(np.bincount(ends, minlength=beam.n_node), out=ptr[1:])
+            index = np.full(beam.n_node, -1, np.int64)
+            index[topo.free] = np.arange(topo.free.size)
+            data = (np.ascontiguousarray(topo.free, np.int64), index, n1, n2, ptr, np.ascontiguousarray(elem, np.int64),
+                    Eq, L0, C, np.ascontiguousarray(beam.S, float), _inertia_arrays(beam)[2])
+            object.__setattr__(beam, "_fused_beam_data", data)
+        return data
 
     def _fused_strip_data(self) -> tuple:
         """The strips' arrays of :func:`flexwing.system.kernels.static_tangent` (placeholders of
