@@ -159,33 +159,44 @@ def strip_loads(q, l, d, r_ac, e2, CL, CD, CM, chord, L0, n1, n2, n_node):
 
 # ---- piecewise cubic Hermite curves (flexwing.aero.cubic.HermiteCurves) ------------------------
 @jit
-def curve(z, col, x, coef, inv_h, x_next, lut, y, dy, par):
-    """Curve ``col`` at z; ``par`` = (mode 0 uniform / 1 table / 2 search, bin scale, period (nan:
-    none), number of bins)."""
-    n_int = inv_h.shape[0]
-    if not math.isnan(par[2]):
-        n_turns = math.floor((z.real - x[0]) / par[2])
-        z = z - n_turns * par[2]
+def curve(z, col, F, lut):
+    """Curve ``col`` at z of the curves packed by :func:`_curve_arrays`: ``F`` = (mode 0 uniform /
+    1 table / 2 search, bin scale, period (nan: none), number of bins, n_x, n_int, n_col, n_next,
+    x, coef (4, n_col, n_int), 1/h, the next knots, y (n_x, n_col), dy (n_x, n_col)) and ``lut``
+    the table of mode 1 (two arrays, not ten: a call passes every array it takes)."""
+    n_x, n_int, n_col, n_next = int(F[4]), int(F[5]), int(F[6]), int(F[7])
+    o_c = 8 + n_x  # the offsets of coef, 1/h, the next knots, y and dy
+    o_i = o_c + 4 * n_col * n_int
+    o_n = o_i + n_int
+    o_y = o_n + n_next
+    o_d = o_y + n_x * n_col
+    x0, x_last = F[8], F[8 + n_x - 1]
+    if not math.isnan(F[2]):
+        n_turns = math.floor((z.real - x0) / F[2])
+        z = z - n_turns * F[2]
     zr = z.real
-    mode = par[0]
+    mode = F[0]
     if mode == 0.0:
-        b = int((zr - x[0]) * par[1])
+        b = int((zr - x0) * F[1])
         idx = min(max(b, 0), n_int - 1)
     elif mode == 1.0:
-        b = int((zr - x[0]) * par[1])
-        b = min(max(b, 0), int(par[3]) - 1)
+        b = int((zr - x0) * F[1])
+        b = min(max(b, 0), int(F[3]) - 1)
         idx = lut[b]
-        if zr >= x_next[idx]:
+        if zr >= F[o_n + idx]:
             idx += 1
     else:
-        idx = min(max(np.searchsorted(x, zr, side="right") - 1, 0), n_int - 1)
-    t = (z - x[idx]) * inv_h[idx]
-    out = coef[0, col, idx] + t * (coef[1, col, idx] + t * (coef[2, col, idx] + t * coef[3, col, idx]))
-    if math.isnan(par[2]):
-        if zr < x[0]:
-            out = y[0, col] + (z - x[0]) * dy[0, col]
-        elif zr > x[-1]:
-            out = y[-1, col] + (z - x[-1]) * dy[-1, col]
+        idx = min(max(np.searchsorted(F[8:8 + n_x], zr, side="right") - 1, 0), n_int - 1)
+    t = (z - F[8 + idx]) * F[o_i + idx]
+    k = o_c + col * n_int + idx
+    s = n_col * n_int
+    out = F[k] + t * (F[k + s] + t * (F[k + 2 * s] + t * F[k + 3 * s]))
+    if math.isnan(F[2]):
+        if zr < x0:
+            out = F[o_y + col] + (z - x0) * F[o_d + col]
+        elif zr > x_last:
+            last = (n_x - 1) * n_col + col
+            out = F[o_y + last] + (z - x_last) * F[o_d + last]
     return out
 
 
@@ -217,8 +228,7 @@ def sqrt_reg(x, eps):
 # polar constants: pc = (alpha0, CLa, CD0, flat plate (1) or tabulated (0))
 # model constants: mc = (A1, A2, b1, b2, tau_p, tau_f, pitch_rate_moment, sqrt_eps)
 @jit
-def riso_one(x0, x1, x2, x4, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp,
-             Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc, Xo, dX):
+def riso_one(x0, x1, x2, x4, U, b, a, td, tg, steady, want_dX, want_C, Sf, Sj, Xf, Xj, pc, mc, Xo, dX):
     """The Risø model of one strip: its states (the steady ones with ``steady``, else x) into ``Xo``,
     their derivative into ``dX`` (4,) if asked, and (CL, CD, CM) (zeros if not asked)."""
     a0, CLa, CD0 = pc[0], pc[1], pc[2]
@@ -226,7 +236,7 @@ def riso_one(x0, x1, x2, x4, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, S
     if steady:
         T_u = b / U
         x3 = CLa * (a - a0) + math.pi * T_u * td
-        r = curve(x3 / CLa + a0, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp) / CLa
+        r = curve(x3 / CLa + a0, 0, Sf, Sj) / CLa
         x4 = separation(r)[0]
         x0, x1, x2 = A1 * a, A2 * a, x3
     Xo[0], Xo[1], Xo[2], Xo[3] = x0, x1, x2, x4
@@ -237,13 +247,13 @@ def riso_one(x0, x1, x2, x4, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, S
         dX[1] = b2 * rate * (A2 * a - x1)
         CL_p = CLa * (aE - a0) + math.pi * td / rate
         dX[2] = (CL_p - x2) * (rate / tau_p)
-        r = curve(x2 / CLa + a0, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp) / CLa
+        r = curve(x2 / CLa + a0, 0, Sf, Sj) / CLa
         dX[3] = (separation(r)[0] - x4) * (rate / tau_f)
     cl, cd, cm = 0.0 * aE, 0.0 * aE, 0.0 * aE
     if want_C:
-        rt = curve(aE, 0, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-        CD_st = curve(aE, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-        CM_st = curve(aE, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+        rt = curve(aE, 0, Sf, Sj)
+        CD_st = curve(aE, 1, Sf, Sj)
+        CM_st = curve(aE, 2, Sf, Sj)
         aw = aE - TWO_PI * math.floor((aE.real - (a0 - math.pi)) / TWO_PI)
         f_E, g, sE = separation(rt * (1.0 / CLa))
         CL_fs = CLa * (aw - a0) * g
@@ -252,14 +262,14 @@ def riso_one(x0, x1, x2, x4, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, S
         s4 = sqrt_reg(x4, eps)
         cd = (CD_st + (tg - aE) * cl
               + (CD_st - CD0) * (0.25 * (1.0 - s4) ** 2 - 0.25 * (1.0 - sE) ** 2))
-        xs4 = curve(x4, 0, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp)
-        xsE = curve(f_E, 0, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp)
+        xs4 = curve(x4, 0, Xf, Xj)
+        xsE = curve(f_E, 0, Xf, Xj)
         cm = CM_st + cl * (xs4 - xsE) - kap * q
     return cl, cd, cm
 
 
 @jit
-def riso(X, U, b, a34, td, tg, want, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc):
+def riso(X, U, b, a34, td, tg, want, Sf, Sj, Xf, Xj, pc, mc):
     """Risø model on a flat batch of strips: want = (steady states, derivative, coefficients)
     -> (X_steady or X (N, 4), Xdot (N, 4), CL, CD, CM (N,)); X is ignored with ``want[0]``."""
     n = U.shape[0]
@@ -276,14 +286,14 @@ def riso(X, U, b, a34, td, tg, want, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi,
         else:
             x0, x1, x2, x4 = X[s, 0], X[s, 1], X[s, 2], X[s, 3]
         cl, cd, cm = riso_one(x0, x1, x2, x4, U[s], b[s], a34[s], td[s], tg[s], want[0], want[1], want[2],
-                              Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc, Xo[s], dX[s])
+                              Sf, Sj, Xf, Xj, pc, mc, Xo[s], dX[s])
         if want[2]:
             CL[s], CD[s], CM[s] = cl, cd, cm
     return Xo, dX, CL, CD, CM
 
 
 @jit
-def wagner_one(x0, x1, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc, Xo, dX):
+def wagner_one(x0, x1, U, b, a, td, tg, steady, want_dX, want_C, Sf, Sj, pc, mc, Xo, dX):
     """The Wagner model of one strip (see :func:`riso_one`), two states."""
     a0, CLa, flat = pc[0], pc[1], pc[3]
     A1, A2, b1, b2, kap = mc[0], mc[1], mc[2], mc[3], mc[6]
@@ -303,15 +313,15 @@ def wagner_one(x0, x1, U, b, a, td, tg, steady, want_dX, want_C, Sx, Sc, Si, Sn,
             cd_st = 0.0 * aE
             cm_st = 0.0 * aE
         else:
-            cd_st = curve(aE, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-            cm_st = curve(aE, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+            cd_st = curve(aE, 1, Sf, Sj)
+            cm_st = curve(aE, 2, Sf, Sj)
         cd = cd_st + (tg - aE) * cl
         cm = cm_st - kap * q
     return cl, cd, cm
 
 
 @jit
-def wagner(X, U, b, a34, td, tg, want, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc):
+def wagner(X, U, b, a34, td, tg, want, Sf, Sj, pc, mc):
     """Wagner model on a flat batch of strips (see :func:`riso`), two states."""
     n = U.shape[0]
     dt = U.dtype
@@ -327,18 +337,18 @@ def wagner(X, U, b, a34, td, tg, want, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc):
         else:
             x0, x1 = X[s, 0], X[s, 1]
         cl, cd, cm = wagner_one(x0, x1, U[s], b[s], a34[s], td[s], tg[s], want[0], want[1], want[2],
-                                Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc, Xo[s], dX[s])
+                                Sf, Sj, pc, mc, Xo[s], dX[s])
         if want[2]:
             CL[s], CD[s], CM[s] = cl, cd, cm
     return Xo, dX, CL, CD, CM
 
 
 @jit
-def steady_one(U, b, a, td, tg, quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc):
+def steady_one(U, b, a, td, tg, quasi, Lf, Lj, Sf, Sj, mc):
     """(CL, CD, CM) of one strip by the steady or, with ``quasi``, the quasi-steady model."""
-    cl = curve(a, 0, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp)
-    cd = curve(a, 1, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
-    cm = curve(a, 2, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp)
+    cl = curve(a, 0, Lf, Lj)
+    cd = curve(a, 1, Sf, Sj)
+    cm = curve(a, 2, Sf, Sj)
     if quasi:
         q = b / U * td
         cl = cl + math.pi * q
@@ -348,7 +358,7 @@ def steady_one(U, b, a, td, tg, quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, S
 
 
 @jit
-def steady(U, b, a34, td, tg, quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc):
+def steady(U, b, a34, td, tg, quasi, Lf, Lj, Sf, Sj, mc):
     """(CL, CD, CM) of the steady (static polar at alpha_34) or, with ``quasi``, the quasi-steady
     model (pitch-rate terms, drag tilt); ``L*`` the lift curve, ``S*`` the static curves (CD, CM
     in columns 1, 2)."""
@@ -358,8 +368,7 @@ def steady(U, b, a34, td, tg, quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si,
     CD = np.empty(n, dt)
     CM = np.empty(n, dt)
     for s in range(n):
-        CL[s], CD[s], CM[s] = steady_one(U[s], b[s], a34[s], td[s], tg[s], quasi, Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp,
-                                         Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc)
+        CL[s], CD[s], CM[s] = steady_one(U[s], b[s], a34[s], td[s], tg[s], quasi, Lf, Lj, Sf, Sj, mc)
     return CL, CD, CM
 
 
@@ -435,7 +444,8 @@ def loads(strips, kin, CL, CD, CM):
 
 
 def _curve_arrays(c):
-    """The arrays of a :class:`flexwing.aero.cubic.HermiteCurves` for :func:`curve`."""
+    """The arrays of a :class:`flexwing.aero.cubic.HermiteCurves` for :func:`curve`: its numbers
+    packed into one (F) and the table of its bins (lut)."""
     if c._uniform:
         par = (0.0, c._bin_scale, 0.0)
         lut = np.zeros(1, np.int64)
@@ -446,9 +456,11 @@ def _curve_arrays(c):
         par = (2.0, 0.0, 0.0)
         lut = np.zeros(1, np.int64)
     period = math.nan if c.period is None else float(c.period)
-    p = np.array([par[0], par[1], period, par[2]])
-    return (np.ascontiguousarray(c.x), np.ascontiguousarray(c.coef), np.ascontiguousarray(c.inv_h),
-            np.ascontiguousarray(c._x_next), lut, np.ascontiguousarray(c.y), np.ascontiguousarray(c.d), p)
+    coef = np.asarray(c.coef, dtype=float)
+    head = [par[0], par[1], period, par[2], c.x.size, c.inv_h.size, coef.shape[1], np.size(c._x_next), 0.0]
+    F = np.concatenate([np.array(head[:8], float)] + [np.asarray(a, dtype=float).ravel()
+                                                      for a in (c.x, coef, c.inv_h, c._x_next, c.y, c.d)])
+    return F, lut
 
 
 _DUMMY = []

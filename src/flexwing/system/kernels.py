@@ -32,7 +32,7 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
                   free, fixed, x_fixed, br_start, br_ptr, br_elem, br_node, br_row,
                   n1, n2, Eq, L0, C, S0, J0, mass, dW, g, damp, has_damp,
                   model, s_elem, s_n1, s_n2, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
-                  Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc, forces):
+                  Sf, Sj, Xf, Xj, pc, mc, forces):
     """(r, x, p, v1, vd1, a1, X1, Xd1, b1, root load (6,), CL, CD, CM, alpha_34) of a step; without
     ``forces`` only the configuration and the rates (the rest zero: what an accepted step keeps).
 
@@ -131,10 +131,9 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
         Uf, alf, thf = U[0], al[0], th[0]
         flags = np.array([False, True, True])
         if model == 4:
-            _, dX, CL, CD, CM = A.riso(X1, Uf, s_b, alf, thf, alf, flags, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp,
-                                       Xx, Xc, Xi, Xn, Xl, Xy, Xd, Xp, pc, mc)
+            _, dX, CL, CD, CM = A.riso(X1, Uf, s_b, alf, thf, alf, flags, Sf, Sj, Xf, Xj, pc, mc)
         else:
-            _, dX, CL, CD, CM = A.wagner(X1, Uf, s_b, alf, thf, alf, flags, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, pc, mc)
+            _, dX, CL, CD, CM = A.wagner(X1, Uf, s_b, alf, thf, alf, flags, Sf, Sj, pc, mc)
         fa = A.strip_loads(q, l, d, r_ac, e2, CL.reshape(1, S), CD.reshape(1, S), CM.reshape(1, S), s_chord, s_L0,
                            s_n1, s_n2, N)
         rn = rn - fa[0]
@@ -176,7 +175,7 @@ def _end(n, a, qa, xa, p, x):
 @jit
 def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
                    strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
-                   Lx, Lc, Li, Ln, Ll, Ly, Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc, air_scale, scaled, step,
+                   Lf, Lj, Sf, Sj, mc, air_scale, scaled, step,
                    indptr, rows):
     """The tangent dR/dq at rest by complex step, the values (nnz,) of its compressed columns
     (``indptr``, ``rows``: the sparsity pattern of the unknowns, each column's rows ascending), one unknown at a
@@ -258,8 +257,7 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                 if st >= 0 and d >= 3:  # the strip turns with the element's midpoint frame
                     Ur, al, td, q = A.strip_one(Lm, s_sign[st], s_a34[st], s_aac[st], speed, rho, z, z, z, False,
                                                 False, z, z, z, z, z, z, sd, sl, sr, se)
-                    cl, cd, cm = A.steady_one(Ur, complex(s_b[st], 0.0), al, td, al, False, Lx, Lc, Li, Ln, Ll, Ly,
-                                              Ld, Lp, Sx, Sc, Si, Sn, Sl, Sy, Sd, Sp, mc)
+                    cl, cd, cm = A.steady_one(Ur, complex(s_b[st], 0.0), al, td, al, False, Lf, Lj, Sf, Sj, mc)
                     A.strip_load_one(q, sl, sd, sr, se, cl, cd, cm, s_chord[st], s_L0[st], h)
                     for c in range(6):
                         air[i, c] += h[c]
