@@ -32,7 +32,7 @@ _used: set[bool] = set()  # the kinds of kernels (True: compiled) this process h
 
 
 DECIDED = "FLEXWING_KERNELS_DECIDED"  # the auto choice of a parent process, inherited by its children
-KERNEL_MODULES = ("structure/kernels.py", "aero/kernels.py", "system/kernels.py")
+KERNEL_MODULES = ("structure/kernels.py", "aero/kernels.py", "system/kernels.py", "solvers/modified_newton.py")
 
 
 def mode() -> str:
@@ -224,3 +224,17 @@ def jit(fn=None, **options):
     if fn is None:
         return lambda f: numba.njit(**settings)(f)
     return numba.njit(**settings)(fn)
+
+
+def lapack(name: str, signature):
+    """numba's handle on scipy's LAPACK routine ``name`` (``scipy.linalg.cython_lapack``, the
+    library scipy.linalg itself calls), linked by a symbol of its own so that the cached compiled
+    code that calls it links to it again in the next process; ``signature`` is numba's type of the
+    Fortran routine (every argument a pointer)."""
+    import llvmlite.binding as llvm
+    from numba import types
+    from numba.extending import get_cython_function_address
+
+    symbol = f"flexwing_lapack_{name}"
+    llvm.add_symbol(symbol, get_cython_function_address("scipy.linalg.cython_lapack", name))
+    return types.ExternalFunction(symbol, signature)

@@ -38,17 +38,16 @@ fixed grid.
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
 
 from flexwing.numerics import H, ColouredPattern, block_diagonal, cs_jacobian
+from flexwing.solvers.modified_newton import (CONVERGED, CUT, NAN_CORRECTION, NAN_RESIDUAL, NEW_TANGENT,
+                                              decision)
 from flexwing.structure.beam import BeamState
 
-#: a correction this many times the tolerance that no longer shrinks is taken as converged
-FLOOR_FACTOR = 10.0
 
 
 @dataclass(frozen=True)
@@ -202,6 +201,7 @@ class _Tangent:
 
         self._lu = sla.lu_factor(J, check_finite=False)
         lu, piv = self._lu
+        self.pivots = None  # LAPACK's own (1-based) pivots, for the compiled loop of a step (made when first asked)
         getrs, = sla.get_lapack_funcs(("getrs",), (lu,))
 
         def solve(r):
@@ -258,8 +258,7 @@ class GeneralisedAlpha:
         fused = getattr(self.sys, "fused_step", None)
         if fused is None:
             return None
-        o = self.opt
-        return fused(s, z, h, np.array([o.beta, o.gamma, o.alpha_m, o.alpha_f]), forces)
+        return fused(s, z, h, self._scheme()[0], forces)
 
     def residual(self, s: StepState, z: np.ndarray, h: float, diagnostics: bool = False, node: bool = False):
         if not node:
@@ -342,16 +341,34 @@ class GeneralisedAlpha:
         return self.try_step_from(s, h, self.predictor(s, h))
 
     def try_step_from(self, s: StepState, h: float, z: np.ndarray):
-        """Newton on one step from the unknowns ``z`` (:meth:`predictor` or :meth:`unknowns_towards`)."""
+        """Newton on one step from the unknowns ``z`` (:meth:`predictor` or :meth:`unknowns_towards`);
+        when to stop, refresh the tangent or cut the step: :func:`flexwing.solvers.modified_newton.decision`."""
         o = self.opt
         if self.tangent is None or self.tangent.h != h or not o.reuse_tangent:
             self.tangent = self._jacobian(s, z, h)
             self.stale = False
         fresh = not self.stale
-        e_prev = None
+        e_prev = -1.0  # none yet
         norm_r = np.inf
         tries = 0
-        for it in range(1, o.max_iterations + 1):
+        it = 0
+        compiled = self._compiled_iterations(s, z, h)
+        while compiled is not None and it < o.max_iterations:  # the whole loop in one compiled call
+            what, z, it, norm_r, done, diag, parts = compiled(z, self.tangent, it, tries, e_prev, fresh)
+            self.stats.iterations += done
+            if what == CONVERGED:
+                self.stats.substeps += 1
+                return self._accept(s, z, h, parts), diag, it
+            if what == NAN_RESIDUAL:
+                raise StepFailure(s.t, h, norm_r, "NaN or Inf in the residual")
+            if what == NAN_CORRECTION:
+                raise StepFailure(s.t, h, norm_r, "NaN or Inf in the Newton correction")
+            if what != NEW_TANGENT:  # cut the step, or the iteration limit
+                break
+            self.tangent = self._jacobian(s, z, h)
+            fresh, tries, e_prev = True, 0, -1.0
+        while compiled is None and it < o.max_iterations:
+            it += 1
             r, diag = self.residual(s, z, h, diagnostics=True)
             norm_r = float(np.linalg.norm(r))
             if not np.isfinite(norm_r):
@@ -363,40 +380,57 @@ class GeneralisedAlpha:
             z = z + dz
             self.stats.iterations += 1
             tries += 1
-            rate = e / e_prev if e_prev is not None and e_prev > 0 else None
-            slow = rate is not None and rate > 0.5
-            # converged: the correction, or the error left after it, rate/(1 - rate) e for a
-            # linearly converging (modified) Newton, is below the tolerance; or the iteration
-            # stalled just above it, at the round-off floor of the stiff axial and shear forces
-            # (about 1e-9 of the span for a nearly inextensible beam)
-            if (e <= o.tolerance or (rate is not None and rate < 0.5 and rate / (1.0 - rate) * e <= o.tolerance)
-                    or (slow and e <= FLOOR_FACTOR * o.tolerance)):
+            what = decision(e, e_prev, tries, fresh, o.tolerance, o.refresh_after)
+            if what == CONVERGED:
                 self.stats.substeps += 1
                 return self._accepted(s, z, h, diag) + (it,)
             e_prev = e
             if not o.reuse_tangent:
                 self.tangent = self._jacobian(s, z, h)
-            else:
-                # a new tangent costs about as much as ten iterations: take one when the iteration
-                # stalls, or when after ``refresh_after`` tries more than two more would be needed
-                late = (tries >= o.refresh_after and rate is not None
-                        and math.log(o.tolerance / e) / math.log(max(rate, 1e-300)) > 2.0)
-                if slow or late:
-                    if fresh and slow and tries >= 3:
-                        break  # a tangent of this very step that does not contract: cut the step
-                    self.tangent = self._jacobian(s, z, h)
-                    fresh, tries, e_prev = True, 0, None
+            elif what == CUT:
+                break
+            elif what == NEW_TANGENT:
+                self.tangent = self._jacobian(s, z, h)
+                fresh, tries, e_prev = True, 0, -1.0
         raise StepFailure(s.t, h, norm_r, f"Newton did not converge in {o.max_iterations} iterations")
+
+    def _compiled_iterations(self, s: StepState, z: np.ndarray, h: float):
+        """The system's compiled loop of Newton's iterations of this step (``fused_iterations``), or
+        None: where it has none, or this integrator evaluates another residual, or recomputes the
+        tangent at every iteration."""
+        o = self.opt
+        if (not o.reuse_tangent or self.tangent.T is None or type(self).residual is not GeneralisedAlpha.residual
+                or type(self)._accepted is not GeneralisedAlpha._accepted):
+            return None
+        fused = getattr(self.sys, "fused_iterations", None)
+        if fused is None:
+            return None
+        coef, control = self._scheme()
+        return fused(s, z, h, coef, control, self.sys.weights)
+
+    def _scheme(self):
+        """(beta, gamma, alpha_m, alpha_f) and (tolerance, most iterations, refresh after) of the
+        options, as the compiled kernels take them (made once per options)."""
+        o = self.opt
+        got = self.__dict__.get("_scheme_of")
+        if got is None or got[0] is not o:
+            got = self._scheme_of = (o, np.array([o.beta, o.gamma, o.alpha_m, o.alpha_f]),
+                                     np.array([o.tolerance, float(o.max_iterations), float(o.refresh_after)]))
+        return got[1], got[2]
 
     def _accepted(self, s: StepState, z: np.ndarray, h: float, diag):
         """(StepState at t_{n+1}, its diagnostics) of the converged unknowns ``z``: those of the
         last residual evaluation, of the iterate the final correction started from."""
         return self._accept(s, z, h), diag
 
-    def _accept(self, s: StepState, z: np.ndarray, h: float) -> StepState:
-        out = self._fused(s, z, h, forces=False)  # the configuration and rates of z (its forces are not needed)
-        if out is not None:
-            x, p, v1, vd1, a1, X1, Xd1, b1 = out[1]
+    def _accept(self, s: StepState, z: np.ndarray, h: float, parts=None) -> StepState:
+        """The state at t_{n+1} of the converged unknowns ``z``; ``parts``: its configuration and
+        rates (x, p, v1, vd1, a1, X1, Xd1, b1) where the compiled loop gave them."""
+        if parts is None:
+            out = self._fused(s, z, h, forces=False)  # the configuration and rates of z (its forces are not needed)
+            parts = None if out is None else out[1]
+        if parts is not None:
+            x, p, v1, vd1, a1, X1, Xd1, b1 = parts
             phi = np.array(s.phi, float)
         else:
             state, v1, vd1, a1, X1, Xd1, b1 = self._unpack(s, z, h, s.t + h)

@@ -250,22 +250,64 @@ class Dynamics:
         self._fused = tuple(data)
         return self._fused
 
+    def _fused_arguments(self, s, z: np.ndarray, h: float, coef: np.ndarray):
+        """The arguments after z of the fused kernels of one step (:mod:`flexwing.system.kernels`),
+        or None where they do not serve: without the compiled kernels, for complex-step batches, or
+        for a flow that changes with time."""
+        from flexwing import compiled
+
+        data = self._fused_data() if compiled.enabled() else None
+        if data is None or z.ndim != 1 or np.iscomplexobj(z):
+            return None
+        got = self.__dict__.get("_arguments_of")  # (the iterations and the accepted state of a step)
+        if got is not None and got[0] is s and got[1] == h and got[2] is coef and got[3] is data:
+            return got[4]
+        if self.residual.flow.increment(s.t + h) is not None:
+            return None
+        args = (float(h), coef, self.frames(s), s.x, s.p, s.v, s.a, s.vdot, s.X, s.b, s.Xdot, *data)
+        self._arguments_of = (s, h, coef, data, args)
+        return args
+
     def fused_step(self, s, z: np.ndarray, h: float, coef: np.ndarray, forces: bool = True):
         """(residual rows in the chart's frames, state parts, diagnostics) of one step by the fused
         compiled kernel (:mod:`flexwing.system.kernels`), or None where it does not apply; without
         ``forces`` the state parts only (the residual and diagnostics zero)."""
-        from flexwing import compiled
-
-        data = self._fused_data() if compiled.enabled() else None
-        if data is None or z.ndim != 1 or np.iscomplexobj(z) or self.residual.flow.increment(s.t + h) is not None:
+        args = self._fused_arguments(s, z, h, coef)
+        if args is None:
             return None
         from flexwing.system.kernels import step_residual
 
-        out = step_residual(z, float(h), coef, self.frames(s), s.x, s.p, s.v, s.a, s.vdot, s.X, s.b, s.Xdot, *data,
-                            bool(forces))
+        out = step_residual(z, *args, bool(forces))
         r, x, p, v1, vd1, a1, X1, Xd1, b1, root, CL, CD, CM, alpha = out
         diag = {"root_load": root, "cl": CL, "cd": CD, "cm": CM, "alpha": alpha}
         return r, (x, p, v1, vd1, a1, X1, Xd1, b1), diag
+
+    def fused_iterations(self, s, z: np.ndarray, h: float, coef: np.ndarray, control: np.ndarray,
+                         weights: np.ndarray):
+        """Newton's iterations of one step in one compiled call (:func:`flexwing.system.kernels.step_newton`):
+        a function ``(z, tangent, it, tries, e_prev, fresh) -> (what, z, it, residual norm,
+        iterations done, diagnostics, state parts of z when converged)`` of the integrator's
+        factorised tangent, or None where the
+        fused kernel does not apply (as :meth:`fused_step`).  ``control`` = (tolerance, most
+        iterations, refresh after)."""
+        args = self._fused_arguments(s, z, h, coef)
+        if args is None:
+            return None
+        from flexwing.system.kernels import step_newton
+
+        args = args + (True,)
+        w = np.ascontiguousarray(weights, dtype=float)
+
+        def iterations(z, tangent, it, tries, e_prev, fresh):
+            if tangent.pivots is None:  # LAPACK's 1-based pivots of scipy's factors
+                tangent.pivots = (tangent._lu[1] + 1).astype(np.int32)
+            out = step_newton(np.asfortranarray(tangent._lu[0]), tangent.pivots, tangent.T, w, control, int(it),
+                              int(tries), float(e_prev), bool(fresh), z, *args)
+            what, z, it, norm_r, done, root, CL, CD, CM, alpha = out[:10]
+            diag = {"root_load": root, "cl": CL, "cd": CD, "cm": CM, "alpha": alpha}
+            return what, z, it, norm_r, done, diag, out[10:]
+
+        return iterations
 
     # ---- the residual --------------------------------------------------------------------------------
     def evaluate(self, t, state: BeamState, v, vdot, X, Xdot, diagnostics: bool = False):

@@ -20,11 +20,22 @@ model, a structure flying free, complex-step batches).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import types as _nt
 
 from flexwing.aero import kernels as A
-from flexwing.compiled import jit
+from flexwing.compiled import jit, lapack
+from flexwing.solvers import modified_newton as MN
 from flexwing.structure import kernels as K
+
+_P = _nt.CPointer
+#: LAPACK's dgetrs(trans, n, nrhs, a, lda, ipiv, b, ldb, info)
+_getrs = lapack("dgetrs", _nt.void(_P(_nt.int8), _P(_nt.int32), _P(_nt.int32), _P(_nt.float64), _P(_nt.int32),
+                                   _P(_nt.int32), _P(_nt.float64), _P(_nt.int32), _P(_nt.int32)))
+#: the rule of the integrator's iterations, compiled from its one source
+_decision = jit(MN.decision)
 
 
 @jit
@@ -160,6 +171,91 @@ def step_residual(z, h, coef, R_n, x_n, p_n, v_n, a_n, vd_n, X_n, b_n, Xd_n,
     for j in range(S * n_s):
         out[nf + j] = rX[j]
     return out, x[0], p[0], v1, vd1, a1, X1, Xd1, b1, root, CL, CD, CM, alpha
+
+
+@jit
+def lu_solve(lu, pivots, b):
+    """x of J x = b from the factors of ``scipy.linalg.lu_factor(J)`` (``lu`` column-major, LAPACK's
+    1-based ``pivots``) by LAPACK's getrs, the routine scipy.linalg.lu_solve calls: the same
+    solution to the last bit; (x, info)."""
+    x = b.copy()
+    n = np.array([lu.shape[0]], np.int32)
+    one = np.array([1], np.int32)
+    info = np.array([0], np.int32)
+    trans = np.array([78], np.int8)  # "N"
+    _getrs(trans.ctypes, n.ctypes, one.ctypes, lu.ctypes, n.ctypes, pivots.ctypes, x.ctypes, n.ctypes, info.ctypes)
+    return x, info[0]
+
+
+@jit
+def step_newton(lu, pivots, T, w, control, it, tries, e_prev, fresh, z, *args):
+    """Newton's iterations of one time step in one call: the loop of
+    :meth:`flexwing.solvers.integrator.GeneralisedAlpha.try_step_from` with a reused tangent.
+
+    From the unknowns ``z``, corrections dz = -J^-1 r(z) of the fused residual
+    (:func:`step_residual` of ``args``) with the factorised iteration matrix (``lu``, ``pivots``:
+    :func:`lu_solve`), each measured in increments (T dz, T = dq/dy of the chart, times the weights
+    ``w``) and judged by the integrator's rule (:func:`flexwing.solvers.modified_newton.decision`,
+    ``control`` = (tolerance, most iterations, refresh after)), until that rule says other than
+    "iterate", a NaN or Inf appears, or ``it`` reaches the most iterations.
+
+    -> (what, z, it, norm of the last residual, iterations done, the last residual's root load,
+    CL, CD, CM and alpha_34, and when converged the state parts of z as :func:`step_residual`
+    without forces gives them: x, p, v1, vd1, a1, X1, Xd1, b1); ``what``: the rule's answer, or
+    NAN_RESIDUAL, NAN_CORRECTION, LIMIT."""
+    tol, max_it, refresh_after = control[0], int(control[1]), int(control[2])
+    nf = T.shape[0]
+    n = z.shape[0]
+    z = z.copy()
+    done = 0
+    norm_r = np.inf
+    root, CL, CD, CM, alpha = np.zeros(6), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0)
+    what = MN.LIMIT
+    while it < max_it:
+        it += 1
+        out = step_residual(z, *args)
+        r = out[0]
+        root, CL, CD, CM, alpha = out[9], out[10], out[11], out[12], out[13]
+        ss = 0.0
+        for j in range(n):
+            ss += r[j] * r[j]
+        norm_r = math.sqrt(ss)
+        if not math.isfinite(norm_r):
+            what = MN.NAN_RESIDUAL
+            break
+        dz, _ = lu_solve(lu, pivots, r)
+        for j in range(n):
+            dz[j] = -dz[j]
+        dq = T @ np.ascontiguousarray(dz[:nf])  # the correction in increments
+        e = 0.0
+        for i in range(n):
+            v = abs(dq[i] if i < nf else dz[i]) * w[i]
+            if v > e or v != v:  # (a NaN stays)
+                e = v
+        if not math.isfinite(e):
+            what = MN.NAN_CORRECTION
+            break
+        for j in range(n):
+            z[j] = z[j] + dz[j]
+        done += 1
+        tries += 1
+        what = _decision(e, e_prev, tries, fresh, tol, refresh_after)
+        if what == MN.CONVERGED:
+            acc = step_residual(z, *args[:-1], False)
+            return (what, z, it, norm_r, done, root, CL, CD, CM, alpha, acc[1], acc[2], acc[3], acc[4], acc[5],
+                    acc[6], acc[7], acc[8])
+        if what != MN.ITERATE:
+            break
+        what = MN.LIMIT
+        e_prev = e
+    return (what, z, it, norm_r, done, root, CL, CD, CM, alpha) + _no_state(args[3], args[8])
+
+
+@jit
+def _no_state(x_n, X_n):
+    """Empty state parts, of the types of a step's (x, p, v1, vd1, a1, X1, Xd1, b1)."""
+    e2, e1, eX = np.zeros((0, x_n.shape[1])), np.zeros(0), np.zeros((0, X_n.shape[1]))
+    return e2, np.zeros((0, 4)), e1, e1, e1, eX, eX, eX
 
 
 @jit
