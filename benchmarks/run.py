@@ -118,9 +118,10 @@ def _warm(src: str) -> None:
             "if importlib.util.find_spec('flexwing.compiled') is None or importlib.util.find_spec('numba') is None:\n"
             "    sys.exit(0)\n"
             "from flexwing import compiled\n"
-            "if not compiled.warm():\n"
-            "    compiled.warm_up()\n")
-    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+            "sys.exit(0 if compiled.warm() else 3)\n")
+    if subprocess.run([sys.executable, "-c", code], env=env, capture_output=True).returncode == 3:  # cold
+        subprocess.run([sys.executable, "-m", "flexwing.analysis.warm_up"], env=dict(env, FLEXWING_KERNELS="numba"),
+                       check=True, capture_output=True)
 
 
 def _compare(f, baseline: str) -> None:
