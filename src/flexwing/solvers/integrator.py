@@ -201,7 +201,7 @@ class _Tangent:
 
         self._lu = sla.lu_factor(J, check_finite=False)
         lu, piv = self._lu
-        self.pivots = None  # LAPACK's own (1-based) pivots, for the compiled loop of a step (made when first asked)
+        self._lapack = None
         getrs, = sla.get_lapack_funcs(("getrs",), (lu,))
 
         def solve(r):
@@ -216,6 +216,14 @@ class _Tangent:
             return x
 
         self.solve = solve
+
+    def lapack_factors(self):
+        """(LU column-major, pivots 1-based int32): the factors as LAPACK's getrs takes them, for
+        compiled code that solves with them (made when first asked)."""
+        if self._lapack is None:
+            lu, piv = self._lu
+            self._lapack = (np.asfortranarray(lu), (piv + 1).astype(np.int32))
+        return self._lapack
 
 
 class GeneralisedAlpha:

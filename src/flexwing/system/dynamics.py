@@ -284,12 +284,11 @@ class Dynamics:
 
     def fused_iterations(self, s, z: np.ndarray, h: float, coef: np.ndarray, control: np.ndarray,
                          weights: np.ndarray):
-        """Newton's iterations of one step in one compiled call (:func:`flexwing.system.kernels.step_newton`):
-        a function ``(z, tangent, it, tries, e_prev, fresh) -> (what, z, it, residual norm,
-        iterations done, diagnostics, state parts of z when converged)`` of the integrator's
-        factorised tangent, or None where the
-        fused kernel does not apply (as :meth:`fused_step`).  ``control`` = (tolerance, most
-        iterations, refresh after)."""
+        """Newton's iterations of one step in one compiled call
+        (:func:`flexwing.system.kernels.step_newton`): a function ``(z, tangent, it, tries, e_prev,
+        fresh) -> (what, z, it, residual norm, iterations done, diagnostics, state parts of z when
+        converged)`` of the integrator's factorised tangent, or None where the fused kernel does not
+        apply (as :meth:`fused_step`).  ``control`` = (tolerance, most iterations, refresh after)."""
         args = self._fused_arguments(s, z, h, coef)
         if args is None:
             return None
@@ -299,10 +298,9 @@ class Dynamics:
         w = np.ascontiguousarray(weights, dtype=float)
 
         def iterations(z, tangent, it, tries, e_prev, fresh):
-            if tangent.pivots is None:  # LAPACK's 1-based pivots of scipy's factors
-                tangent.pivots = (tangent._lu[1] + 1).astype(np.int32)
-            out = step_newton(np.asfortranarray(tangent._lu[0]), tangent.pivots, tangent.T, w, control, int(it),
-                              int(tries), float(e_prev), bool(fresh), z, *args)
+            lu, pivots = tangent.lapack_factors()
+            out = step_newton(lu, pivots, tangent.T, w, control, int(it), int(tries), float(e_prev), bool(fresh), z,
+                              *args)
             what, z, it, norm_r, done, root, CL, CD, CM, alpha = out[:10]
             diag = {"root_load": root, "cl": CL, "cd": CD, "cm": CM, "alpha": alpha}
             return what, z, it, norm_r, done, diag, out[10:]
