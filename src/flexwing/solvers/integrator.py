@@ -49,7 +49,6 @@ from flexwing.solvers.modified_newton import (CONVERGED, CUT, NAN_CORRECTION, NA
 from flexwing.structure.beam import BeamState
 
 
-
 @dataclass(frozen=True)
 class IntegratorOptions:
     """Time integration and Newton options.
