@@ -14,7 +14,10 @@ UM/NAST 41.44 m/s, 31.10 Hz), 44.08 m/s at 30.34 Hz with tip loss; strip theory 
 first flutter is a flap-dominated mode at 74.5 m/s, 10.4 Hz (the issue's 75 m/s, 10 Hz).  The static
 tip displacement is within 10 % of the test at 20 and 50 m/s but up to 20 % (lifting line) and 12 %
 (tip loss) above it at 30-45 m/s, where UM/NAST's two models are 9-16 % above it too (see
-docs/three-dimensional-aerodynamics.md for the numbers and what may cause the gap).
+docs/three-dimensional-aerodynamics.md for the numbers and what may cause the gap).  Without air
+(the wind-off static tests) the beam is UM/NAST's to 0.1 % in bending and torsion up to 46 % of the
+span, within 1 % of the test in bending up to 16 % of the span and 4-8 % stiffer beyond; the wing
+twists 11-20 % less than both beams.
 """
 
 from __future__ import annotations
@@ -147,3 +150,46 @@ def test_hump_band_shrinks_and_moves_down_with_the_root_angle():
     width = [b["offset"] - b["onset"] for b in bands]
     assert on[0] > on[1] > on[2]
     assert width[0] > width[1] > width[2] > 0
+
+
+@pytest.fixture(scope="module")
+def wind_off():
+    """The wind-off static tests' loads (kg), and flexwing's tip u_z and twist under each."""
+    bending = (0.2, 0.4, 0.6, 0.8, 1.0, 1.4, 2.0, 2.4, 3.0)
+    torsion = (0.2, 0.6, 1.0, 1.4, 2.0, 2.4, 2.8, 3.0)
+    return (dict(zip(bending, P.wind_off(bending, "bending"))), dict(zip(torsion, P.wind_off(torsion, "torsion"))))
+
+
+def test_wind_off_bending_and_torsion_are_um_nasts(wind_off):
+    """The static tests without air (Avin et al. via AePW3-LDWG: the wing horizontal, a mass hung at
+    the tip's mid-chord, or 0.08 m behind its trailing edge) computed on UM/NAST's beam, against
+    UM/NAST (Riso & Cesnik, J. Aircraft 2023) under the same loads, to 0.2 %: the same beam model,
+    both geometrically exact, at tip displacements up to 46 % of the span.  Measured: tip u_z
+    -20.011, -35.451, -46.259 % of the semispan at 1, 2, 3 kg (UM/NAST -20.010, -35.444, -46.244);
+    twist 5.393, 9.177, 11.466 deg (UM/NAST 5.389, 9.171, 11.459)."""
+    bending, torsion = wind_off
+    for m in (1.0, 2.0, 3.0):
+        assert bending[m] is not None and torsion[m] is not None, m
+        assert bending[m][0] == pytest.approx(P.BENDING_UM_NAST[m], rel=2e-3), m
+        assert torsion[m][1] == pytest.approx(P.TORSION_UM_NAST[m], rel=2e-3), m
+
+
+def test_wind_off_tests_put_the_beam_as_stiff_as_the_wing_in_bending_or_stiffer(wind_off):
+    """Against the tests themselves.  Bending: within 1 % of the test up to 0.8 kg, 16 % of the span
+    (measured +0.3 to +0.9 %); above 1 kg the wing deflects more than the beam, within 10 %
+    (measured 3.9-7.6 % more at 1-3 kg), as it does more than UM/NAST's beam.  Torsion: the wing
+    twists less than the beam, by 10-25 % (measured 11-20 % at 0.2-2.8 kg).  So over the 10-25 % of
+    the span of the static aeroelastic tests the beam is not softer in bending than the wing, and
+    the beam model does not explain why the static aeroelastic displacements computed at 30-45 m/s
+    lie above the test (docs/three-dimensional-aerodynamics.md)."""
+    bending, torsion = wind_off
+    for m, (uz, _) in bending.items():
+        test = P.BENDING_TEST[m]
+        if m <= 0.8:
+            assert uz == pytest.approx(test, rel=0.01), m
+        else:
+            assert abs(test) > abs(uz) and uz == pytest.approx(test, rel=0.10), m
+    for m, (_, twist) in torsion.items():
+        if m in P.TORSION_TEST:
+            test = P.TORSION_TEST[m]
+            assert 1.10 * test < twist < 1.25 * test, m

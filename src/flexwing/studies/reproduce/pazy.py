@@ -24,6 +24,12 @@ Reference numbers (transcribed with their sources; percentages of the semispan L
 - [B] luizpancini/AeroBeams.jl, docs/src/literate/PazyWingFlutterPitchRange.md: the flutter tests'
   onset and offset speeds at 5 deg as typed in from Drachinsky et al., AIAA J. 2022
   (doi 10.2514/1.J061717); "up": speed raised, "down": lowered from above the band.
+- [A] the wind-off static tests of the wing with skin (Avin et al., as redistributed in
+  03_2023_JA_Riso_Cesnik/03_Static_Structural/05_Experimental_Bending/ and 06_Experimental_Torsion/;
+  the wing horizontal, the weight flapwise, the sweeps start from zero): a mass hung at the tip's
+  mid-chord (bending: tip u_z) or 0.08 m behind its trailing edge (torsion: tip twist); and
+  UM/NAST's for the same loads with the weight's own offset subtracted
+  (03_Beam_Bending/static_bending_sweep_skin1_disp.txt, 04_Beam_Torsion/static_torsion_sweep_skin1_rot.txt).
 """
 
 from __future__ import annotations
@@ -68,6 +74,21 @@ FLUTTER_5DEG_UM_NAST = {"onset": 41.4443178827304, "offset": 47.2323516639264,  
                         "onset_hz": 31.0975, "offset_hz": 27.7625}
 FLUTTER_5DEG_UM_NAST_JFS = {"onset": 43.1374, "offset": 46.6971}  # spanwise lift slopes [A]
 
+# ---- [A] wind-off static tests, skin on: tip mass (kg) -> tip u_z (% of L) or tip twist (deg) -------------
+BENDING_TEST = {0.2: -4.25187475570635, 0.4: -8.42160495948527, 0.6: -12.4873662285368, 0.8: -16.4541902955621,
+                1.0: -21.1515249535288, 1.2: -24.4657999748370, 1.4: -28.4851844304387, 1.6: -31.8348028272257,
+                1.8: -34.9030079324648, 2.0: -37.7336910048982, 2.2: -40.3940226449214, 2.4: -43.5865054855490,
+                2.6: -45.8957676789213, 2.8: -48.0685668565087, 3.0: -50.0869585257868}
+BENDING_UM_NAST = {1.0: -20.0095, 2.0: -35.4441, 3.0: -46.2444}
+TORSION_TEST = {0.2: 1.04349621049534, 0.4: 2.05849221412426, 0.6: 2.99511264887054, 0.8: 3.94598318705003,
+                1.0: 4.83564305366415, 1.2: 5.60579637103159, 1.4: 6.26875004666287, 1.8: 7.40325259953847,
+                2.0: 8.00564333557860, 2.2: 8.41015195348943, 2.4: 8.76575680734538, 2.6: 9.02387799907871,
+                2.8: 9.21852145733685}
+TORSION_UM_NAST = {1.0: 5.389, 2.0: 9.171, 3.0: 11.459}
+TORSION_ARM_BEHIND_TE = 0.08  # m, with the skin on
+REFERENCE_AXIS = 0.44  # of the chord from the leading edge
+CHORD = 0.0989  # m
+
 METHODS = ("strip", "tip-loss", "lifting-line")
 LABELS = {"strip": "strip theory", "tip-loss": "tip loss (Riso & Cesnik)", "lifting-line": "lifting line"}
 
@@ -100,6 +121,42 @@ def tip_uz_percent(res) -> float:
     e1 = quat_to_matrix(np.asarray(res.state.p[n]).real) @ e1_ref
     uz = res.state.x[n, 2] - res.beam.X0[n, 2] + HALF_CHORD_FROM_AXIS * (e1[2] - e1_ref[2])
     return float(100.0 * uz / SEMISPAN)
+
+
+def tip_twist_deg(res) -> float:
+    """Tip twist (deg, trailing edge down positive): the tip chord's rotation out of its plane."""
+    from flexwing.structure.rotations import quat_to_matrix
+
+    n = res.beam.tip_node
+    e1_ref = res.beam.node_frames[n][:, 0]
+    e1 = quat_to_matrix(np.asarray(res.state.p[n]).real) @ e1_ref
+    return float(np.degrees(np.arcsin(e1_ref[2] - e1[2])))
+
+
+def wind_off(masses, test: str = "bending") -> list:
+    """(tip u_z (% of L), tip twist (deg)) of the wing held horizontal without air (root angle 0,
+    the weight flapwise) under a mass at the tip, for each of ``masses`` (kg): hung at the tip's
+    mid-chord (``bending``) or :data:`TORSION_ARM_BEHIND_TE` behind its trailing edge
+    (``torsion``); what the wing's own weight does is subtracted, as the sources do."""
+    from dataclasses import replace
+
+    from flexwing.analysis.static import solve_static
+    from flexwing.io.case_file import load_case, set_case_values
+    from flexwing.model.case import Store
+
+    if test not in ("bending", "torsion"):
+        raise ValueError(f"test must be 'bending' or 'torsion', got {test!r}")
+    base = set_case_values(load_case("pazy"), [("flight.root_aoa_deg", 0.0),
+                                               ("flight.gravity_direction", [0.0, 0.0, -1.0])])
+    arm = HALF_CHORD_FROM_AXIS if test == "bending" else (1.0 - REFERENCE_AXIS) * CHORD + TORSION_ARM_BEHIND_TE
+    own = solve_static(base, speed=0.0)
+    u0, t0 = tip_uz_percent(own), tip_twist_deg(own)
+    out = []
+    for m in masses:
+        res = solve_static(replace(base, stores=tuple(base.stores) + (Store(eta=1.0, mass=float(m), offset=(arm, 0.0)),)),
+                           speed=0.0)
+        out.append((tip_uz_percent(res) - u0, tip_twist_deg(res) - t0) if res.converged else None)
+    return out
 
 
 def static_path(method: str, speeds, root_deg: float = ROOT_DEG, **options) -> list:
