@@ -457,9 +457,9 @@ def _curve_arrays(c):
         lut = np.zeros(1, np.int64)
     period = math.nan if c.period is None else float(c.period)
     coef = np.asarray(c.coef, dtype=float)
-    head = [par[0], par[1], period, par[2], c.x.size, c.inv_h.size, coef.shape[1], np.size(c._x_next), 0.0]
-    F = np.concatenate([np.array(head[:8], float)] + [np.asarray(a, dtype=float).ravel()
-                                                      for a in (c.x, coef, c.inv_h, c._x_next, c.y, c.d)])
+    head = [par[0], par[1], period, par[2], c.x.size, c.inv_h.size, coef.shape[1], np.size(c._x_next)]
+    F = np.concatenate([np.array(head, float)] + [np.asarray(a, dtype=float).ravel()
+                                                  for a in (c.x, coef, c.inv_h, c._x_next, c.y, c.d)])
     return F, lut
 
 

@@ -112,24 +112,25 @@ def case_for(method: str, root_deg: float = ROOT_DEG, *, speed: float = 43.0, el
     return set_case_values(load_case("pazy"), sets)
 
 
-def tip_uz_percent(res) -> float:
-    """Vertical displacement of the tip's half-chord point (% of the semispan), as measured."""
+def _tip_chord_axis(res):
+    """(tip node, its chord axis e1 (aft) in the reference, and as turned in ``res``)."""
     from flexwing.structure.rotations import quat_to_matrix
 
     n = res.beam.tip_node
     e1_ref = res.beam.node_frames[n][:, 0]
-    e1 = quat_to_matrix(np.asarray(res.state.p[n]).real) @ e1_ref
+    return n, e1_ref, quat_to_matrix(np.asarray(res.state.p[n]).real) @ e1_ref
+
+
+def tip_uz_percent(res) -> float:
+    """Vertical displacement of the tip's half-chord point (% of the semispan), as measured."""
+    n, e1_ref, e1 = _tip_chord_axis(res)
     uz = res.state.x[n, 2] - res.beam.X0[n, 2] + HALF_CHORD_FROM_AXIS * (e1[2] - e1_ref[2])
     return float(100.0 * uz / SEMISPAN)
 
 
 def tip_twist_deg(res) -> float:
     """Tip twist (deg, trailing edge down positive): the tip chord's rotation out of its plane."""
-    from flexwing.structure.rotations import quat_to_matrix
-
-    n = res.beam.tip_node
-    e1_ref = res.beam.node_frames[n][:, 0]
-    e1 = quat_to_matrix(np.asarray(res.state.p[n]).real) @ e1_ref
+    _, e1_ref, e1 = _tip_chord_axis(res)
     return float(np.degrees(np.arcsin(e1_ref[2] - e1[2])))
 
 
