@@ -139,10 +139,9 @@ def element_frames(p, n1, n2, Eq):
 
 
 @jit
-def _Jl_T_apply(p0, p1, p2, y0, y1, y2):
-    """J_l(psi)^T y = y - a psi x y + b (psi (psi . y) - t y)."""
-    t = p0 * p0 + p1 * p1 + p2 * p2
-    a, b = coefficients_Jl(t)
+def _Jl_T_apply(t, a, b, p0, p1, p2, y0, y1, y2):
+    """J_l(psi)^T y = y - a psi x y + b (psi (psi . y) - t y), with t = psi . psi and (a, b) its
+    coefficients."""
     py = p0 * y0 + p1 * y1 + p2 * y2
     c0, c1, c2 = p1 * y2 - p2 * y1, p2 * y0 - p0 * y2, p0 * y1 - p1 * y0
     return (y0 - a * c0 + b * (p0 * py - t * y0), y1 - a * c1 + b * (p1 * py - t * y1),
@@ -150,10 +149,9 @@ def _Jl_T_apply(p0, p1, p2, y0, y1, y2):
 
 
 @jit
-def _Jl_inv_T_apply(p0, p1, p2, y0, y1, y2):
-    """J_l(psi)^-T y = y + psi x y / 2 + c (psi (psi . y) - t y)."""
-    t = p0 * p0 + p1 * p1 + p2 * p2
-    c = coefficient_Jl_inv(t)
+def _Jl_inv_T_apply(t, c, p0, p1, p2, y0, y1, y2):
+    """J_l(psi)^-T y = y + psi x y / 2 + c (psi (psi . y) - t y), with t = psi . psi and c its
+    coefficient."""
     py = p0 * y0 + p1 * y1 + p2 * y2
     c0, c1, c2 = p1 * y2 - p2 * y1, p2 * y0 - p0 * y2, p0 * y1 - p1 * y0
     return (y0 + 0.5 * c0 + c * (p0 * py - t * y0), y1 + 0.5 * c1 + c * (p1 * py - t * y1),
@@ -161,9 +159,29 @@ def _Jl_inv_T_apply(p0, p1, p2, y0, y1, y2):
 
 
 @jit
-def element_force(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f):
+def force_coefficients(psi_e, k):
+    """The trigonometric coefficients of an element's nodal forces, which depend on its psi only:
+    written into ``k`` (5,) as (t/4, a, b) of J_l(psi/2) (t/4 = psi/2 . psi/2) and (t, c) of
+    J_l(psi)^-1.  Columns of a tangent that leave psi as it is reuse them."""
+    h0, h1, h2 = 0.5 * psi_e[0], 0.5 * psi_e[1], 0.5 * psi_e[2]
+    th = h0 * h0 + h1 * h1 + h2 * h2
+    a, b = coefficients_Jl(th)
+    t = psi_e[0] * psi_e[0] + psi_e[1] * psi_e[1] + psi_e[2] * psi_e[2]
+    k[0], k[1], k[2], k[3], k[4] = th, a, b, t, coefficient_Jl_inv(t)
+
+
+@jit
+def element_force(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f, k):
     """One element's strains ``eps`` = [Gamma, kappa] (6,) and nodal forces ``f`` (12,) = [node 1
-    force, moment, node 2 force, moment] from dx = (d0, d1, d2) and its frames."""
+    force, moment, node 2 force, moment] from dx = (d0, d1, d2) and its frames; ``k`` (5,) receives
+    the coefficients of :func:`force_coefficients`."""
+    force_coefficients(psi_e, k)
+    element_force_with(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f, k)
+
+
+@jit
+def element_force_with(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f, k):
+    """:func:`element_force` with the coefficients ``k`` of its psi already computed."""
     for a in range(3):
         eps[a] = (Lme[0, a] * d0 + Lme[1, a] * d1 + Lme[2, a] * d2) / L
         eps[3 + a] = psi_e[a] / L
@@ -183,9 +201,9 @@ def element_force(d0, d1, d2, L1e, Lme, psi_e, L, Ce, eps, f):
     u0 = L1e[0, 0] * c0 + L1e[1, 0] * c1 + L1e[2, 0] * c2
     u1 = L1e[0, 1] * c0 + L1e[1, 1] * c1 + L1e[2, 1] * c2
     u2 = L1e[0, 2] * c0 + L1e[1, 2] * c1 + L1e[2, 2] * c2
-    u0, u1, u2 = _Jl_T_apply(0.5 * p0, 0.5 * p1, 0.5 * p2, u0, u1, u2)
-    y0, y1, y2 = _Jl_inv_T_apply(p0, p1, p2, u0, u1, u2)
-    w0, w1, w2 = _Jl_inv_T_apply(p0, p1, p2, m0, m1, m2)
+    u0, u1, u2 = _Jl_T_apply(k[0], k[1], k[2], 0.5 * p0, 0.5 * p1, 0.5 * p2, u0, u1, u2)
+    y0, y1, y2 = _Jl_inv_T_apply(k[3], k[4], p0, p1, p2, u0, u1, u2)
+    w0, w1, w2 = _Jl_inv_T_apply(k[3], k[4], p0, p1, p2, m0, m1, m2)
     g0 = 0.5 * (L1e[0, 0] * y0 + L1e[0, 1] * y1 + L1e[0, 2] * y2)
     g1 = 0.5 * (L1e[1, 0] * y0 + L1e[1, 1] * y1 + L1e[1, 2] * y2)
     g2 = 0.5 * (L1e[2, 0] * y0 + L1e[2, 1] * y1 + L1e[2, 2] * y2)
@@ -215,12 +233,13 @@ def element_forces(x, L1, Lm, psi, n1, n2, L0, C, n_node):
     f = np.zeros((B, n_node, 6), x.dtype)
     eps = np.empty(6, x.dtype)
     fe = np.empty(12, x.dtype)
+    co = np.empty(5, x.dtype)
     for k in range(B):
         for e in range(E):
             i, j = n1[e], n2[e]
             d0, d1, d2 = element_dx(x, k, i, j)
             dx[k, e, 0], dx[k, e, 1], dx[k, e, 2] = d0, d1, d2
-            element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe)
+            element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe, co)
             for a in range(3):
                 Gam[k, e, a] = eps[a]
                 kap[k, e, a] = eps[3 + a]

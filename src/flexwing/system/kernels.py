@@ -314,11 +314,14 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
     bL1 = np.empty((E, 3, 3), np.complex128)
     bLm = np.empty((E, 3, 3), np.complex128)
     bpsi = np.empty((E, 3), np.complex128)
+    bk = np.empty((E, 5), np.complex128)  # and their force coefficients
+    co = np.empty(5, np.complex128)
     for e in range(E):
         i, j = n1[e], n2[e]
         K.element_frame(complex(p[i, 0], 0.0), complex(p[i, 1], 0.0), complex(p[i, 2], 0.0), complex(p[i, 3], 0.0),
                         complex(p[j, 0], 0.0), complex(p[j, 1], 0.0), complex(p[j, 2], 0.0), complex(p[j, 3], 0.0),
                         Eq[e], bL1[e], bLm[e], bpsi[e])
+        K.force_coefficients(bpsi[e], bk[e])
     for fa in range(F):
         a = free[fa]
         for d in range(6):
@@ -342,10 +345,11 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
                 a0, a1, a2, a3, xi0, xi1, xi2 = _end(i, a, qa, xa, p, x)
                 b0, b1, b2, b3, xj0, xj1, xj2 = _end(j, a, qa, xa, p, x)
                 if d < 3:
-                    K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, bL1[e], bLm[e], bpsi[e], L0[e], C[e], eps, fe)
+                    K.element_force_with(xj0 - xi0, xj1 - xi1, xj2 - xi2, bL1[e], bLm[e], bpsi[e], L0[e], C[e], eps,
+                                         fe, bk[e])
                 else:
                     K.element_frame(a0, a1, a2, a3, b0, b1, b2, b3, Eq[e], L1, Lm, psi)
-                    K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, L1, Lm, psi, L0[e], C[e], eps, fe)
+                    K.element_force(xj0 - xi0, xj1 - xi1, xj2 - xi2, L1, Lm, psi, L0[e], C[e], eps, fe, co)
                 for c in range(6):
                     acc[i, c] += fe[c]
                     acc[j, c] += fe[6 + c]
@@ -387,6 +391,82 @@ def static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
 
 
 @jit
+def static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
+                  strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                  Lf, Lj, Sf, Sj, mc, air_scale, scaled, load_node, load_F, load_M, load_scale, loaded):
+    """(internal forces, applied loads) (n_node, 6) of the structure at rest, in one call: what
+    :meth:`flexwing.system.residual.Residual.evaluate` gives at rest, bit for bit, for the
+    configurations :func:`static_tangent` serves (its arguments), and the dead point loads
+    (``load_node``, ``load_F``, ``load_M`` (n, 3), times ``load_scale``, if ``loaded``).
+
+    The same kernels in the same order: each element's frames and forces summed at its nodes in
+    element order; the weight of the lumped bodies; the point loads; the strips' steady loads (the
+    static polar at the 3/4-chord angle) summed apart, in strip order, times ``air_scale`` if
+    ``scaled``; applied = (weight + point loads) + strips."""
+    N = x.shape[0]
+    E = n1.shape[0]
+    f_int = np.zeros((N, 6))
+    weight = np.zeros((N, 6))
+    point = np.zeros((N, 6))
+    air = np.zeros((N, 6))
+    L1 = np.empty((3, 3))
+    Lm = np.empty((3, 3))
+    psi = np.empty(3)
+    eps = np.empty(6)
+    fe = np.empty(12)
+    co = np.empty(5)
+    R = np.empty((3, 3))
+    S = np.empty(3)
+    sd = np.empty(3)
+    sl = np.empty(3)
+    sr = np.empty(3)
+    se = np.empty(3)
+    h = np.empty(6)
+    z = 0.0 * x[0, 0]  # as the strip kinematics' zero
+    for e in range(E):
+        i, j = n1[e], n2[e]
+        K.element_frame(p[i, 0], p[i, 1], p[i, 2], p[i, 3], p[j, 0], p[j, 1], p[j, 2], p[j, 3], Eq[e], L1, Lm, psi)
+        K.element_force(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2], L1, Lm, psi, L0[e], C[e], eps, fe,
+                        co)
+        for c in range(6):
+            f_int[i, c] += fe[c]
+            f_int[j, c] += fe[6 + c]
+        st = strip_of[e]
+        if st >= 0:
+            Ur, al, td, q = A.strip_one(Lm, s_sign[st], s_a34[st], s_aac[st], speed, rho, z, z, z, False, False, z, z,
+                                        z, z, z, z, sd, sl, sr, se)
+            cl, cd, cm = A.steady_one(Ur, s_b[st], al, td, al, False, Lf, Lj, Sf, Sj, mc)
+            A.strip_load_one(q, sl, sd, sr, se, cl, cd, cm, s_chord[st], s_L0[st], h)
+            for c in range(6):
+                air[i, c] += h[c]
+                air[j, c] += h[c]
+    applied = np.zeros((N, 6))
+    if gravity_on:
+        for n in range(N):
+            m = mass[n]
+            weight[n, 0], weight[n, 1], weight[n, 2] = m * g[0], m * g[1], m * g[2]
+            weight[n, 3], weight[n, 4], weight[n, 5] = K.weight_moment(p[n, 0], p[n, 1], p[n, 2], p[n, 3], S0[n], g,
+                                                                       R, S)
+        for n in range(N):
+            for c in range(6):
+                applied[n, c] = 0.0 + weight[n, c]
+    if loaded:
+        for k in range(load_node.shape[0]):
+            n = load_node[k]
+            for c in range(3):
+                point[n, c] += load_scale * load_F[k, c]
+                point[n, 3 + c] += load_scale * load_M[k, c]
+        for n in range(N):
+            for c in range(6):
+                applied[n, c] = applied[n, c] + point[n, c]
+    if strip_of.shape[0] and np.any(strip_of >= 0):
+        for n in range(N):
+            for c in range(6):
+                applied[n, c] = applied[n, c] + (air[n, c] * air_scale if scaled else air[n, c])
+    return f_int, applied
+
+
+@jit
 def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_on, step):
     """Im R / step (B, 6F) of the structure at rest (internal forces minus the weight of the
     lumped bodies) in B complex-step states x (B, N, 3), p (B, N, 4) with their element frames
@@ -401,6 +481,7 @@ def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_
     acc = np.zeros((N, 6), np.complex128)
     eps = np.empty(6, np.complex128)
     fe = np.empty(12, np.complex128)
+    co = np.empty(5, np.complex128)
     R = np.empty((3, 3), np.complex128)
     S = np.empty(3, np.complex128)
     W = np.zeros((N, 3))
@@ -417,7 +498,7 @@ def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_
                         quiet = False
             if quiet:
                 continue
-            K.element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe)
+            K.element_force(d0, d1, d2, L1[k, e], Lm[k, e], psi[k, e], L0[e], C[e], eps, fe, co)
             for c in range(6):
                 acc[i, c] += fe[c]
                 acc[j, c] += fe[6 + c]

@@ -447,9 +447,18 @@ class Residual:
         return R, r_X, extras
 
     def static_residual(self, state: BeamState, lam: float = 1.0):
-        """(R, force scale) at rest: what the static solver drives to zero."""
-        R, _, extras = self.evaluate(state, load_factor=lam)
-        return R, extras["scale"]
+        """(R, force scale) at rest: what the static solver drives to zero (by one compiled call,
+        :meth:`_fused_static_forces`, where it serves)."""
+        forces = self._fused_static_forces(state, lam)
+        if forces is None:
+            R, _, extras = self.evaluate(state, load_factor=lam)
+            return R, extras["scale"]
+        f_int, applied = forces
+        topo = self.topology
+        R = topo.reduce(f_int - applied, state.p)
+        scale = float(max(np.linalg.norm(topo.reduce(applied, state.p).real),
+                          np.linalg.norm(topo.reduce(f_int, state.p).real)))
+        return R, scale
 
     def steady_states(self, state: BeamState) -> np.ndarray:
         """Lag states (n_strip, n_s) at rest in ``state``."""
@@ -473,18 +482,49 @@ class Residual:
             return fused
         return cs_jacobian(fun, pattern, batched=True)
 
+    def _fused_static(self, state: BeamState):
+        """The compiled kernels of the fused evaluations at rest where they serve this residual in
+        ``state``: :meth:`_fused_kernels`, strips with the static polar of a tabulated airfoil,
+        without lifting line, tip loss, controls or gust, one strip per element in element order,
+        and a real state; None elsewhere."""
+        if np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2:
+            return None
+        got = self.__dict__.get("_fused_at_rest")
+        if got is None:
+            SK = self._fused_kernels()
+            strips = self.strips
+            if (strips is not None and (strips.lifting_line is not None or strips._factor is not None
+                                        or self.controls is not None or type(strips.model).__name__ != "Steady"
+                                        or strips.model.polar.analytic or self.flow.increment(0.0) is not None
+                                        or np.any(np.diff(strips.elements) <= 0))):
+                SK = None
+            got = self._fused_at_rest = (SK,)
+        return got[0]
+
+    def _fused_static_forces(self, state: BeamState, lam: float):
+        """(internal forces, applied loads) (n_node, 6) at rest by one compiled call
+        (:func:`flexwing.system.kernels.static_forces`), bit for bit those of :meth:`evaluate`,
+        where :meth:`_fused_static` serves; None elsewhere."""
+        SK = self._fused_static(state)
+        if SK is None:
+            return None
+        beam = self.beam
+        loads = beam.__dict__.get("_fused_loads")
+        if loads is None:
+            loads = (np.ascontiguousarray(beam.load_node, np.int64),
+                     np.ascontiguousarray(np.reshape(beam.load_force, (-1, 3)), float),
+                     np.ascontiguousarray(np.reshape(beam.load_moment, (-1, 3)), float))
+            object.__setattr__(beam, "_fused_loads", loads)
+        return SK.static_forces(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float),
+                                *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam),
+                                lam != 1.0, *loads, float(lam), bool(self.point_loads and lam != 0.0))
+
     def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
         """The coloured complex-step tangent at rest in one compiled call
-        (:func:`flexwing.system.kernels.static_tangent`), bit for bit the same matrix, where that
-        kernel serves the residual (:meth:`_fused_kernels`, and strips with the static polar of a
-        tabulated airfoil, without lifting line, tip loss, controls or gust) and the state is real;
-        None elsewhere."""
-        SK = self._fused_kernels()
-        strips = self.strips
-        if (SK is None or np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2
-                or strips is not None and (strips.lifting_line is not None or strips._factor is not None
-                                           or self.controls is not None or type(strips.model).__name__ != "Steady"
-                                           or strips.model.polar.analytic or self.flow.increment(0.0) is not None)):
+        (:func:`flexwing.system.kernels.static_tangent`), bit for bit the same matrix, where
+        :meth:`_fused_static` serves; None elsewhere."""
+        SK = self._fused_static(state)
+        if SK is None:
             return None
         import scipy.sparse as sp
 
