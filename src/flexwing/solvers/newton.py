@@ -10,6 +10,7 @@ given number of equal steps is taken and a failure is final.  The outcome is dat
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -63,7 +64,7 @@ def sparse_solve(K, b: np.ndarray) -> np.ndarray:
             lower, upper, at = band
             gbsv = _gbsv(K.dtype, np.result_type(K.dtype, b.dtype))
             ab = np.zeros((2 * lower + upper + 1, n), dtype=gbsv.dtype)
-            ab.flat[at] = K.data
+            ab.reshape(-1)[at] = K.data  # (a view of the contiguous storage: faster than ab.flat)
             rhs = np.array(b, dtype=gbsv.dtype, order="F")
             _, _, x, info = gbsv(lower, upper, ab, rhs, overwrite_ab=True, overwrite_b=True)
             if info > 0:
@@ -99,7 +100,9 @@ def _band_layout(K):
     return got
 
 
+@functools.lru_cache(maxsize=None)
 def _gbsv(*dtypes):
+    """LAPACK's gbsv for arrays of these dtypes (looked up once per pair)."""
     import scipy.linalg.lapack as lapack
 
     return lapack.get_lapack_funcs(("gbsv",), tuple(np.empty(0, d) for d in dtypes))[0]
@@ -123,10 +126,12 @@ def newton_iterations(problem: Problem, state, lam: float, options: Solver):
             return state, False, it, norm
         if not np.all(np.isfinite(dq)):
             return state, False, it, norm
+        size = None
         if problem.increment_norm is not None:  # step-length control: at most MAX_STEP rad per iteration
             size = problem.increment_norm(dq)
             if size > MAX_STEP:
                 dq = dq * (MAX_STEP / size)
+                size = None  # (of the shortened correction: measured anew below)
         state = problem.update(state, dq)
         prev = norm
         R, scale = problem.residual(state, lam)
@@ -134,7 +139,8 @@ def newton_iterations(problem: Problem, state, lam: float, options: Solver):
         tol = options.tolerance * max(scale, 1e-300)
         # stiff (nearly inextensible) sections leave a residual floor of round-off size: accept
         # when the correction itself is negligible and the residual no longer decreases much
-        if (problem.increment_norm is not None and problem.increment_norm(dq) <= INCREMENT_TOL
+        if (problem.increment_norm is not None
+                and (problem.increment_norm(dq) if size is None else size) <= INCREMENT_TOL
                 and np.isfinite(norm) and norm <= 10 * prev):
             return state, True, it, norm
     return state, norm <= tol, options.max_iterations, norm
