@@ -1,6 +1,7 @@
 """The structure's tangent at rest in one compiled call (flexwing.system.kernels.static_tangent) is the
 coloured complex-step tangent (flexwing.numerics.cs_jacobian through the compiled kernels) bit for
-bit, wherever it serves the residual; elsewhere the coloured tangent is taken as before."""
+bit, wherever it serves the residual; elsewhere the coloured tangent is taken as before.  The same
+for the residual at rest itself (flexwing.system.kernels.static_forces against Residual.evaluate)."""
 
 from __future__ import annotations
 
@@ -195,3 +196,65 @@ def test_the_chart_directions_are_those_of_the_residual_bit_for_bit(name):
             plain = residual.evaluate(moved, load_factor=lam)[0].imag / H
             np.testing.assert_array_equal(fused, plain)
             assert np.count_nonzero(fused) > n
+
+
+def _states(residual, eq):
+    """The reference, the equilibrium and a state near it off any symmetry (unit quaternions)."""
+    from flexwing.structure.beam import BeamState
+
+    rng = np.random.default_rng(7)
+    s = eq.state
+    p = s.p + 1e-2 * rng.standard_normal(s.p.shape)
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    return residual.reference_state(), s, BeamState(s.x + 1e-3 * rng.standard_normal(s.x.shape), p, s.phi)
+
+
+@pytest.mark.parametrize("name", sorted(CASES) + sorted(AIR))
+def test_the_fused_residual_at_rest_is_that_of_evaluate_bit_for_bit(name):
+    """What the static solver drives to zero, and its force scale: the same numbers by the one
+    compiled call as by Residual.evaluate (internal forces, weight, dead point loads, strips), at
+    three states and three load factors (0: nothing applied)."""
+    make, speed = AIR[name] if name in AIR else (CASES[name], 0.0)
+    case = make()
+    with compiled.use_compiled(True):
+        residual = static_residual(case, speed=speed)
+        eq = solve_static(case, speed=speed)
+        assert eq.converged
+        for state in _states(residual, eq):
+            for lam in (1.0, 0.37, 0.0):
+                assert residual._fused_static_forces(state, lam) is not None
+                R, scale = residual.static_residual(state, lam)
+                R_ref, _, extras = residual.evaluate(state, load_factor=lam)
+                np.testing.assert_array_equal(R, R_ref)
+                assert scale == extras["scale"]
+                if lam == 1.0 and state is not eq.state:
+                    assert np.max(np.abs(R)) > 1e-6 * scale  # off the equilibrium: a residual to compare
+
+
+@pytest.mark.parametrize("speed", [0.0, 30.0])
+def test_a_static_solve_is_the_same_with_and_without_the_fused_residual(monkeypatch, speed):
+    case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 20)
+    with compiled.use_compiled(True):
+        fused = solve_static(case, speed=speed)
+        monkeypatch.setattr(Residual, "_fused_static_forces", lambda self, *a: None)
+        plain = solve_static(case, speed=speed)
+    assert fused.converged and fused.iterations == plain.iterations
+    np.testing.assert_array_equal(fused.state.x, plain.state.x)
+    np.testing.assert_array_equal(fused.state.p, plain.state.p)
+
+
+def test_what_the_fused_residual_does_not_serve_is_evaluated_as_before():
+    follower = beam_case(n=6, loads=[tip_load(force=(0.0, 0.0, 1.0), follower=True)])
+    flying = load_case("tang_dowell_store")
+    with compiled.use_compiled(True):
+        for residual in (static_residual(follower), static_residual(flying, linear_structure=True),
+                         static_residual(load_case("pazy"), speed=40.0),  # the lifting line
+                         static_residual(pazy_tip_loss(), speed=40.0),  # tip loss
+                         static_residual(load_case("goland"), speed=100.0)):  # an analytic polar
+            state = residual.reference_state()
+            assert residual._fused_static_forces(state, 1.0) is None
+            R, scale = residual.static_residual(state, 1.0)
+            assert np.isfinite(scale) and R.shape == (residual.n_dof,)
+    with compiled.use_compiled(False):  # the numpy reference has no fused residual
+        residual = static_residual(flying)
+        assert residual._fused_static_forces(residual.reference_state(), 1.0) is None
