@@ -489,17 +489,14 @@ class Residual:
         and a real state; None elsewhere."""
         if np.iscomplexobj(state.x) or np.iscomplexobj(state.p) or state.x.ndim != 2:
             return None
-        got = self.__dict__.get("_fused_at_rest")
-        if got is None:
-            SK = self._fused_kernels()
+        air = self.__dict__.get("_fused_air")  # whether the strips allow it (kept: they do not change)
+        if air is None:
             strips = self.strips
-            if (strips is not None and (strips.lifting_line is not None or strips._factor is not None
-                                        or self.controls is not None or type(strips.model).__name__ != "Steady"
-                                        or strips.model.polar.analytic or self.flow.increment(0.0) is not None
-                                        or np.any(np.diff(strips.elements) <= 0))):
-                SK = None
-            got = self._fused_at_rest = (SK,)
-        return got[0]
+            air = self._fused_air = not (strips is not None and (
+                strips.lifting_line is not None or strips._factor is not None or self.controls is not None
+                or type(strips.model).__name__ != "Steady" or strips.model.polar.analytic
+                or self.flow.increment(0.0) is not None or np.any(np.diff(strips.elements) <= 0)))
+        return self._fused_kernels() if air else None  # (the kernels' choice may change: asked each time)
 
     def _fused_static_forces(self, state: BeamState, lam: float):
         """(internal forces, applied loads) (n_node, 6) at rest by one compiled call
