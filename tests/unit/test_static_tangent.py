@@ -258,3 +258,11 @@ def test_what_the_fused_residual_does_not_serve_is_evaluated_as_before():
     with compiled.use_compiled(False):  # the numpy reference has no fused residual
         residual = static_residual(flying)
         assert residual._fused_static_forces(residual.reference_state(), 1.0) is None
+    # nor does a residual built while the compiled code served, once the numpy code is asked for
+    residual = static_residual(flying)
+    state = residual.reference_state()
+    with compiled.use_compiled(True):
+        assert residual._fused_static_forces(state, 1.0) is not None
+    with compiled.use_compiled(False):
+        assert residual._fused_static_forces(state, 1.0) is None
+        assert residual._fused_static_tangent(state, 1.0, structural_pattern(residual.topology)) is None
