@@ -467,6 +467,27 @@ def static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, 
 
 
 @jit
+def at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
+            strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+            Lf, Lj, Sf, Sj, mc, air_scale, scaled, load_node, load_F, load_M, load_scale, loaded,
+            tangent, step, indptr, rows):
+    """The one entry of the evaluations at rest: (internal forces, applied loads, -) by
+    :func:`static_forces`, or with ``tangent`` (-, -, the tangent's values) by
+    :func:`static_tangent` (the unused parts empty).  One compiled function, so that a process
+    loads one object from numba's cache for both (each load costs about 10 ms)."""
+    if tangent:
+        values = static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g,
+                                gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                                Lf, Lj, Sf, Sj, mc, air_scale, scaled, step, indptr, rows)
+        return np.zeros((0, 6)), np.zeros((0, 6)), values
+    f_int, applied = static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g,
+                                   gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                                   Lf, Lj, Sf, Sj, mc, air_scale, scaled, load_node, load_F, load_M, load_scale,
+                                   loaded)
+    return f_int, applied, np.zeros(0)
+
+
+@jit
 def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_on, step):
     """Im R / step (B, 6F) of the structure at rest (internal forces minus the weight of the
     lumped bodies) in B complex-step states x (B, N, 3), p (B, N, 4) with their element frames
