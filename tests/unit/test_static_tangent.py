@@ -126,26 +126,32 @@ def test_with_the_strips_in_the_air_too(name):
         assert np.max(np.abs(fused.toarray() - bare.toarray())) > 0.0
 
 
+@pytest.mark.parametrize("fused_call", ["_fused_static_tangent", "_fused_static_forces"])
 @pytest.mark.parametrize("speed", [0.0, 30.0])
-def test_a_static_solve_is_the_same_with_and_without_the_fused_tangent(monkeypatch, speed):
+def test_a_static_solve_is_the_same_with_and_without_the_fused_kernels(monkeypatch, speed, fused_call):
     case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 20)
     with compiled.use_compiled(True):
         fused = solve_static(case, speed=speed)
-        monkeypatch.setattr(Residual, "_fused_static_tangent", lambda self, *a: None)
+        monkeypatch.setattr(Residual, fused_call, lambda self, *a: None)
         plain = solve_static(case, speed=speed)
     assert fused.converged and fused.iterations == plain.iterations
     np.testing.assert_array_equal(fused.state.x, plain.state.x)
     np.testing.assert_array_equal(fused.state.p, plain.state.p)
 
 
-def test_what_the_fused_tangent_does_not_serve_takes_the_coloured_one():
+def _not_served():
+    """Residuals the fused kernels at rest leave to the numpy path: a follower load, the linear
+    structure, the lifting line, tip loss and an analytic polar."""
     follower = beam_case(n=6, loads=[tip_load(force=(0.0, 0.0, 1.0), follower=True)])
+    return (static_residual(follower), static_residual(load_case("tang_dowell_store"), linear_structure=True),
+            static_residual(load_case("pazy"), speed=40.0), static_residual(pazy_tip_loss(), speed=40.0),
+            static_residual(load_case("goland"), speed=100.0))
+
+
+def test_what_the_fused_tangent_does_not_serve_takes_the_coloured_one():
     flying = load_case("tang_dowell_store")
     with compiled.use_compiled(True):
-        for residual in (static_residual(follower), static_residual(flying, linear_structure=True),
-                         static_residual(load_case("pazy"), speed=40.0),  # the lifting line
-                         static_residual(pazy_tip_loss(), speed=40.0),  # tip loss
-                         static_residual(load_case("goland"), speed=100.0)):  # an analytic polar
+        for residual in _not_served():
             state = residual.reference_state()
             assert residual._fused_static_tangent(state, 1.0, structural_pattern(residual.topology)) is None
             assert residual.static_jacobian(state).nnz > 0
@@ -231,26 +237,10 @@ def test_the_fused_residual_at_rest_is_that_of_evaluate_bit_for_bit(name):
                     assert np.max(np.abs(R)) > 1e-6 * scale  # off the equilibrium: a residual to compare
 
 
-@pytest.mark.parametrize("speed", [0.0, 30.0])
-def test_a_static_solve_is_the_same_with_and_without_the_fused_residual(monkeypatch, speed):
-    case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 20)
-    with compiled.use_compiled(True):
-        fused = solve_static(case, speed=speed)
-        monkeypatch.setattr(Residual, "_fused_static_forces", lambda self, *a: None)
-        plain = solve_static(case, speed=speed)
-    assert fused.converged and fused.iterations == plain.iterations
-    np.testing.assert_array_equal(fused.state.x, plain.state.x)
-    np.testing.assert_array_equal(fused.state.p, plain.state.p)
-
-
 def test_what_the_fused_residual_does_not_serve_is_evaluated_as_before():
-    follower = beam_case(n=6, loads=[tip_load(force=(0.0, 0.0, 1.0), follower=True)])
     flying = load_case("tang_dowell_store")
     with compiled.use_compiled(True):
-        for residual in (static_residual(follower), static_residual(flying, linear_structure=True),
-                         static_residual(load_case("pazy"), speed=40.0),  # the lifting line
-                         static_residual(pazy_tip_loss(), speed=40.0),  # tip loss
-                         static_residual(load_case("goland"), speed=100.0)):  # an analytic polar
+        for residual in _not_served():
             state = residual.reference_state()
             assert residual._fused_static_forces(state, 1.0) is None
             R, scale = residual.static_residual(state, 1.0)
