@@ -101,11 +101,39 @@ def test_static_tip_displacement_within_10_percent_over_20_to_50(paths):
 def test_lifting_line_matches_um_nast_without_weight():
     """The lifting line on UM/NAST's beam, both without weight, against UM/NAST with its spanwise
     lift slopes (JFS), which the lifting line reproduces on the rigid wing within 1 % over 77 % of
-    the span (docs/three-dimensional-aerodynamics.md): within 6 % at 20-50 m/s (measured +3 to
-    +6 % on 15 strips; 30 strips are 1-2 % lower, the first-order error of the strips)."""
+    the span (docs/three-dimensional-aerodynamics.md): within 6 % at 20-50 m/s (measured +3.1,
+    +2.3, +0.8, -0.8 % on 15 strips; 30 strips are 1-2 % lower, the first-order error of the
+    strips)."""
     got = P.static_path("lifting-line", SPEEDS, gravity=False)
     for U, g in zip(SPEEDS, got):
         assert g == pytest.approx(P.STATIC_5DEG[U][2], rel=0.06), U
+
+
+def test_tip_twist_without_weight_is_um_nasts():
+    """The tip twist along the path at 5 deg (the tip chord's rotation, from its leading- and
+    trailing-edge heights as [A] measures it), the lifting line and UM/NAST with its spanwise lift
+    slopes (JFS) both without weight: within 10 % at 20-50 m/s (measured +1.2, -0.8, -3.7,
+    -7.7 %). The difference grows with the speed, more than the displacement's (+3.1 to -0.8 %):
+    the lifting line's spanwise load is not UM/NAST's, and the twist is the small difference of
+    two moments about the axis (the lift's ahead of it, the pitching moment's)."""
+    got = P.static_path("lifting-line", SPEEDS, gravity=False, quantity="twist")
+    for U, g in zip(SPEEDS, got):
+        assert g == pytest.approx(P.STATIC_5DEG_TWIST[U][2], rel=0.10), U
+
+
+def test_the_test_twists_more_and_bends_less_than_the_lifting_line():
+    """At 30-45 m/s, where the displacement misses the issue's 10 %, the test's tip twists more
+    than the lifting line's (measured 0.09-0.45 deg more; the test's digitised points scatter by
+    about 0.1 deg) while its tip rises 12-20 % less: a lift slope, a torsional or a bending
+    stiffness moves both the same way, so none of them alone closes the gap
+    (docs/three-dimensional-aerodynamics.md)."""
+    speeds = (30.0, 35.0, 40.0, 45.0)
+    uz = P.static_path("lifting-line", speeds)
+    twist = P.static_path("lifting-line", speeds, quantity="twist")
+    for U, u, t in zip(speeds, uz, twist):
+        assert t < P.STATIC_5DEG_TWIST[U][0] and u > P.STATIC_5DEG[U][0], U
+    with pytest.raises(ValueError, match="quantity"):
+        P.static_path("lifting-line", speeds[:1], quantity="rotation")
 
 
 def test_hump_mode_at_5_deg_with_the_lifting_line():

@@ -14,8 +14,9 @@ Reference numbers (transcribed with their sources; percentages of the semispan L
   (01_2022_SciTech_Riso_Cesnik/01_Modal_Undeformed/frequencies.xlsx); the static aeroelastic
   tests at root angle 5 deg (Avin et al., Fig. 33 as redistributed in
   03_2023_JA_Riso_Cesnik/04_Static_Aeroelastic/03_Experimental/static_aeroelastic_sweep_aoa5_skin1_disp_exp.txt:
-  tip vertical displacement of the half-chord point) and UM/NAST's, with the tip-loss factor
-  ("JA", .../02_Beam/static_aeroelastic_sweep_aoa5_skin1_disp.txt) and with spanwise lift slopes
+  tip vertical displacement of the half-chord point; ..._aoa5_skin1_rot_exp.txt: tip twist) and
+  UM/NAST's, with the tip-loss factor
+  ("JA", .../02_Beam/static_aeroelastic_sweep_aoa5_skin1_disp.txt, _rot.txt) and with spanwise lift slopes
   ("JFS", 04_2023_JFS_Riso_Cesnik/01_Static_Aeroelastic/02_Sweeps/static_aeroelastic_aoa5_UM_NAST_sweep.txt),
   both without weight; the flutter tests' onset frequency (Beam_vs_Tests.xlsx) and UM/NAST's
   hump-mode boundaries (03_2023_JA_Riso_Cesnik/06_Flutter_Deformed/01_Beam/, tip loss; JFS:
@@ -65,6 +66,18 @@ STATIC_5DEG = {
     45.0: (2.18981249485310e+01, 2.41888603403054e+01, 2.41308618035217e+01),
     50.0: (2.90284867629806e+01, 3.02915285827005e+01, 3.04100019145214e+01),
     55.0: (3.31215830323411e+01, 3.67926296675722e+01, 3.72241693059262e+01),
+}
+
+# ---- [A] the same, tip twist (deg, nose up): test (..._aoa5_skin1_rot_exp.txt), UM/NAST JA (..._rot.txt),
+# JFS (the sweep's fifth column); the twist from the tip's leading- and trailing-edge heights ----------------
+STATIC_5DEG_TWIST = {
+    20.0: (1.37164016681217e-01, 2.67480995945100e-01, 2.54432019999410e-01),
+    25.0: (4.19853600296583e-01, 4.30954693603749e-01, 4.06012519703564e-01),
+    30.0: (6.86033383998833e-01, 6.42390788717227e-01, 5.98989406933183e-01),
+    35.0: (9.96223712544607e-01, 9.08089813456101e-01, 8.36758739738548e-01),
+    40.0: (1.17243194787045e+00, 1.23456006649879e+00, 1.12144082750700e+00),
+    45.0: (1.81193783624754e+00, 1.62701690868781e+00, 1.45206967901298e+00),
+    50.0: (1.72615499114236e+00, 2.08676507996835e+00, 1.82246300574817e+00),
 }
 
 # ---- flutter at 5 deg: the hump mode's boundaries (m/s) and frequencies (Hz) ---------------------------
@@ -160,14 +173,18 @@ def wind_off(masses, test: str = "bending") -> list:
     return out
 
 
-def static_path(method: str, speeds, root_deg: float = ROOT_DEG, **options) -> list:
-    """Tip u_z (% of L) along ``speeds`` (continuation; the tip loss's tau follows the speed)."""
+def static_path(method: str, speeds, root_deg: float = ROOT_DEG, quantity: str = "uz", **options) -> list:
+    """Tip u_z (% of L), or with ``quantity="twist"`` the tip twist (deg), along ``speeds``
+    (continuation; the tip loss's tau follows the speed)."""
     from flexwing.analysis.static import solve_static
 
+    read = {"uz": tip_uz_percent, "twist": tip_twist_deg}
+    if quantity not in read:
+        raise ValueError(f"quantity must be one of {sorted(read)}, got {quantity!r}")
     out, prev = [], None
     for U in speeds:
         res = solve_static(case_for(method, root_deg, speed=U, **options), speed=float(U), initial=prev)
-        out.append(tip_uz_percent(res) if res.converged else None)
+        out.append(read[quantity](res) if res.converged else None)
         prev = res if res.converged else prev
     return out
 
