@@ -124,9 +124,8 @@ def test_tip_twist_without_weight_is_um_nasts():
 def test_the_test_twists_more_and_bends_less_than_the_lifting_line():
     """At 30-45 m/s, where the displacement misses the issue's 10 %, the test's tip twists more
     than the lifting line's (measured 0.09-0.45 deg more; the test's digitised points scatter by
-    about 0.1 deg) while its tip rises 12-20 % less: a lift slope, a torsional or a bending
-    stiffness moves both the same way, so none of them alone closes the gap
-    (docs/three-dimensional-aerodynamics.md)."""
+    about 0.1 deg) while its tip rises 12-20 % less: a lift slope or a torsional stiffness moves
+    both the same way, so neither alone closes the gap (docs/three-dimensional-aerodynamics.md)."""
     speeds = (30.0, 35.0, 40.0, 45.0)
     uz = P.static_path("lifting-line", speeds)
     twist = P.static_path("lifting-line", speeds, quantity="twist")
