@@ -406,7 +406,6 @@ def static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, 
     N = x.shape[0]
     E = n1.shape[0]
     f_int = np.zeros((N, 6))
-    weight = np.zeros((N, 6))
     point = np.zeros((N, 6))
     air = np.zeros((N, 6))
     L1 = np.empty((3, 3))
@@ -441,15 +440,12 @@ def static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, 
                 air[i, c] += h[c]
                 air[j, c] += h[c]
     applied = np.zeros((N, 6))
-    if gravity_on:
+    if gravity_on:  # (0 + the weight, as numpy adds it to its zeros)
         for n in range(N):
             m = mass[n]
-            weight[n, 0], weight[n, 1], weight[n, 2] = m * g[0], m * g[1], m * g[2]
-            weight[n, 3], weight[n, 4], weight[n, 5] = K.weight_moment(p[n, 0], p[n, 1], p[n, 2], p[n, 3], S0[n], g,
-                                                                       R, S)
-        for n in range(N):
-            for c in range(6):
-                applied[n, c] = 0.0 + weight[n, c]
+            m0, m1, m2 = K.weight_moment(p[n, 0], p[n, 1], p[n, 2], p[n, 3], S0[n], g, R, S)
+            applied[n, 0], applied[n, 1], applied[n, 2] = 0.0 + m * g[0], 0.0 + m * g[1], 0.0 + m * g[2]
+            applied[n, 3], applied[n, 4], applied[n, 5] = 0.0 + m0, 0.0 + m1, 0.0 + m2
     if loaded:
         for k in range(load_node.shape[0]):
             n = load_node[k]
@@ -459,7 +455,7 @@ def static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, 
         for n in range(N):
             for c in range(6):
                 applied[n, c] = applied[n, c] + point[n, c]
-    if strip_of.shape[0] and np.any(strip_of >= 0):
+    if np.any(strip_of >= 0):
         for n in range(N):
             for c in range(6):
                 applied[n, c] = applied[n, c] + (air[n, c] * air_scale if scaled else air[n, c])

@@ -508,8 +508,9 @@ class Residual:
         f_int, applied, _ = self._at_rest(SK, state, lam)
         return f_int, applied
 
-    def _at_rest(self, SK, state: BeamState, lam: float, pattern: ColouredPattern | None = None):
-        """:func:`flexwing.system.kernels.at_rest`: the forces, or with ``pattern`` the tangent's values."""
+    def _at_rest(self, SK, state: BeamState, lam: float, columns: tuple | None = None):
+        """:func:`flexwing.system.kernels.at_rest`: the forces, or with ``columns`` = (indptr, rows)
+        of the tangent's compressed columns its values."""
         from flexwing.numerics import H
 
         beam = self.beam
@@ -519,15 +520,11 @@ class Residual:
                      np.ascontiguousarray(np.reshape(beam.load_force, (-1, 3)), float),
                      np.ascontiguousarray(np.reshape(beam.load_moment, (-1, 3)), float))
             object.__setattr__(beam, "_fused_loads", loads)
-        if pattern is None:
-            indptr = rows = np.zeros(0, np.int32)
-        else:
-            _, row, indptr, _ = pattern.csc_layout
-            rows = row.astype(np.int32)
+        indptr, rows = columns if columns is not None else (np.zeros(0, np.int32),) * 2
         return SK.at_rest(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float),
                           *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam),
                           lam != 1.0, *loads, float(lam), bool(self.point_loads and lam != 0.0),
-                          pattern is not None, H, indptr, rows)
+                          columns is not None, H, indptr, rows)
 
     def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
         """The coloured complex-step tangent at rest in one compiled call
@@ -538,9 +535,10 @@ class Residual:
             return None
         import scipy.sparse as sp
 
-        _, _, values = self._at_rest(SK, state, lam, pattern)
         _, row, indptr, _ = pattern.csc_layout
-        return sp.csc_matrix((values, row.astype(np.int32), indptr), shape=pattern.shape)
+        rows = row.astype(np.int32)
+        _, _, values = self._at_rest(SK, state, lam, (indptr, rows))
+        return sp.csc_matrix((values, rows, indptr), shape=pattern.shape)
 
     def perturbed_rows(self, states: BeamState, load_factor: float = 1.0) -> np.ndarray:
         """Im R / H (B, n_dof) at rest of a batch of complex-step states (directional derivatives):
