@@ -105,6 +105,12 @@ WRITTEN = [
     (["gust", "tang_dowell_store", "--speed", "20", "--frequencies", "10,5"], "--frequencies"),
     (["static", "tang_dowell_store", "--speed", "10", "--speeds", "0:10:3"], "--speed"),
     (["flutter", "tang_dowell_store", "--speeds", "20"], "--speeds"),
+    # a sweep follows its branches from one speed to the next: the speeds must rise
+    (["flutter", "tang_dowell_store", "--speeds", "10:5:3"], "--speeds"),
+    (["flutter", "tang_dowell_store", "--speeds", "5,5,6"], "--speeds"),
+    (["modes", "tang_dowell_store", "--speeds", "10:5:3"], "--speeds"),
+    (["sweep", "tang_dowell_store", "--vary", "store.0.eta=0.5,1", "--analysis", "flutter", "--speeds", "30,20"],
+     "--speeds"),
     (["flutter", "tang_dowell_store", "--speeds", "0:40:100000"], "--speeds"),
     (["static", "tang_dowell_store", "--set", "flight.speed=nan"], "flight.speed"),
 ]
@@ -161,6 +167,13 @@ def test_a_bad_combination_or_output_path_stops_the_command_before_it_starts(arg
     _check(capsys, tmp_path, argv, key)
 
 
+def test_speeds_that_do_not_rise_are_refused_with_the_value_and_what_is_allowed(capsys, no_computation):
+    assert main(["flutter", "tang_dowell_store", "--speeds", "40:10:4"]) == 2
+    err = capsys.readouterr().err
+    assert "--speeds" in err and "'40:10:4'" in err and "must increase" in err and "start < stop" in err, err
+    assert "started" not in err, err  # refused before the sweep says it started
+
+
 def test_the_allowed_range_is_in_the_help(capsys):
     assert main(["simulate", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
@@ -183,3 +196,21 @@ def test_a_solver_that_does_not_converge_is_exit_3_with_no_converged_looking_fil
     assert code == 3 and "did not converge" in err and "Traceback" not in err
     res = read_result(tmp_path / "o" / "static.nc")
     assert not res.converged and not math.isnan(res.load_level) and res.load_level < 1
+
+
+@pytest.mark.parametrize("call", ["flutter", "gust"])
+def test_the_library_names_the_speeds_or_frequencies_it_refuses_with_their_values(call):
+    """The same rule where the functions are called from Python: the error shows what it was given."""
+    from flexwing.analysis.flutter import flutter_sweep
+    from flexwing.analysis.gust_response import gust_response
+    from flexwing.errors import InputError
+    from flexwing.io.case_file import load_case
+
+    case = load_case("tang_dowell_store")
+    with pytest.raises(InputError) as exc:
+        if call == "flutter":
+            flutter_sweep(case, [30.0, 20.0])
+        else:
+            gust_response(case, speed=20.0, frequencies_hz=[5.0, 1.0])
+    assert exc.value.key in ("speeds", "frequencies")
+    assert "increasing" in str(exc.value) and ("[30.0, 20.0]" in str(exc.value) or "[5.0, 1.0]" in str(exc.value))

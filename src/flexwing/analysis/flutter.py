@@ -212,7 +212,8 @@ def flutter_sweep(
     ``riso`` models) or a function C(k) of the reduced frequency (p-k method with it)."""
     speeds = np.asarray(speeds, float)
     if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0):
-        raise InputError("speeds", "need at least two increasing speeds", value=speeds.tolist())
+        raise InputError("speeds", f"need at least two increasing speeds, got {speeds.tolist()}",
+                         value=speeds.tolist())
     if speeds[0] <= 0:
         speeds = speeds.copy()
         speeds[0] = max(1e-3, 1e-3 * speeds[1])  # the strip model needs U > 0

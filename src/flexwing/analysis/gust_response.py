@@ -114,8 +114,9 @@ def gust_response(
     f = None if frequencies_hz is None else np.asarray(frequencies_hz, float)
     if f is not None and (f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0) or f[0] < 0
                           or not np.all(np.isfinite(f))):
-        raise InputError("frequencies", "need at least two increasing, finite frequencies >= 0 (Hz)",
-                         value=f.tolist() if f.ndim == 1 else f)
+        got = f.tolist() if f.ndim == 1 else f
+        raise InputError("frequencies", f"need at least two increasing, finite frequencies >= 0 (Hz), got {got}",
+                         value=got)
     if turbulence is not None:
         gust_spectrum(turbulence, 0.0, speed=speed, sigma=sigma, scale=scale)  # validates the arguments
     system = linear_gust_system(case, speed=speed, approach=approach, u0=u0, model=model, n_basis=n_basis)

@@ -129,36 +129,41 @@ class _RangeType:
     """argparse ``type=`` for ``start:stop:count`` or a comma list; returns the numbers as an array
     (with ``interval``, ``a:b`` too, as an :class:`Interval`)."""
 
-    def __init__(self, bounds: Bounds, max_count: int, min_count: int, interval: bool = False):
+    def __init__(self, bounds: Bounds, max_count: int, min_count: int, interval: bool = False,
+                 increasing: bool = False):
         self.bounds, self.max_count, self.min_count, self.interval = bounds, max_count, min_count, interval
+        self.increasing = increasing
         self.__name__ = "range"
 
     def __call__(self, text: str):
         try:
             return parse_range(text, "", bounds=self.bounds, max_count=self.max_count, min_count=self.min_count,
-                               interval=self.interval)
+                               interval=self.interval, increasing=self.increasing)
         except InputError as exc:
             raise argparse.ArgumentTypeError(f"{exc.message}" + (f" ({exc.hint})" if exc.hint else "")) from None
 
 
-def range_help(bounds: Bounds, max_count: int = MAX_COUNT, min_count: int = 1) -> str:
-    return (f"start:stop:count, both ends included, or a comma list; {min_count} to {max_count} values, "
-            f"each {bounds.describe()}")
+def range_help(bounds: Bounds, max_count: int = MAX_COUNT, min_count: int = 1, increasing: bool = False) -> str:
+    return (f"start:stop:count, both ends included, or a comma list; {min_count} to {max_count} values"
+            f"{', increasing' if increasing else ''}, each {bounds.describe()}")
 
 
 def add_range(parser, *flags, bounds: Bounds, help: str | None = None, max_count: int = MAX_COUNT,
-              min_count: int = 1, interval: bool = False, **kwargs):
+              min_count: int = 1, interval: bool = False, increasing: bool = False, **kwargs):
     """An option taking a range of numbers within ``bounds`` (an array of floats once parsed);
-    with ``interval`` it also takes ``a:b``, the two ends of an interval."""
-    return parser.add_argument(*flags, type=_RangeType(bounds, max_count, min_count, interval),
-                               help=_with_range(help, range_help(bounds, max_count, min_count)), **kwargs)
+    with ``interval`` it also takes ``a:b``, the two ends of an interval; with ``increasing``
+    the values must rise (a sweep that follows its branches from one value to the next)."""
+    return parser.add_argument(*flags, type=_RangeType(bounds, max_count, min_count, interval, increasing),
+                               help=_with_range(help, range_help(bounds, max_count, min_count, increasing)),
+                               **kwargs)
 
 
 def parse_range(text: str, key: str, *, minimum: float | None = None, bounds: Bounds | None = None,
-                max_count: int = MAX_COUNT, min_count: int = 1, interval: bool = False) -> np.ndarray:
+                max_count: int = MAX_COUNT, min_count: int = 1, interval: bool = False,
+                increasing: bool = False) -> np.ndarray:
     """``start:stop:count`` (both ends included) or a comma list, every value within ``bounds``
     (or ``>= minimum``), at most ``max_count`` values; with ``interval`` also ``a:b`` (an
-    :class:`Interval` of its two ends)."""
+    :class:`Interval` of its two ends); with ``increasing`` each value above the one before."""
     if bounds is None:
         bounds = Bounds(minimum)
     hint = "write start:stop:count (both ends included) or a comma list, e.g. 0:40:41"
@@ -191,6 +196,9 @@ def parse_range(text: str, key: str, *, minimum: float | None = None, bounds: Bo
         bad = bounds.problem(float(v))
         if bad:
             raise InputError(key, f"every value {bad}", value=text)
+    if increasing and not isinstance(vals, Interval) and np.any(np.diff(vals) <= 0):
+        raise InputError(key, f"the values must increase, got {text!r}", value=text,
+                         hint="start:stop:count with start < stop, or a comma list in increasing order")
     return vals
 
 

@@ -24,7 +24,7 @@ def register(sub) -> None:
                    help="prestress of the linearisation (default nonlinear)")
     add_range(p, "--u0", bounds=SPEED, help="prestress speed U0 (m/s) of the incremental approach; several give the "
                                             "flutter speed versus U0 (seed Fig. 9d)")
-    add_range(p, "--speeds", bounds=SPEED, min_count=2, default="5:60:111",
+    add_range(p, "--speeds", bounds=SPEED, min_count=2, increasing=True, default="5:60:111",
               help="speed sweep (m/s), default 5:60:111")
     p.add_argument("--about", choices=["equilibrium", "trim"], default="equilibrium",
                    help="trim: a free aircraft, linearised about its trim at each speed (rigid-body modes "

@@ -17,7 +17,7 @@ def register(sub) -> None:
     p = sub.add_parser("gust", help="gust frequency response about the equilibrium; rms responses in turbulence")
     add_case_argument(p)
     add_number(p, "--speed", bounds=SPEED_POSITIVE, help="airspeed (m/s); default: the case's flight.speed")
-    add_range(p, "--frequencies", bounds=Bounds(0.0, 1e4, unit="Hz"), min_count=2,
+    add_range(p, "--frequencies", bounds=Bounds(0.0, 1e4, unit="Hz"), min_count=2, increasing=True,
               help="frequency grid (Hz), increasing; default 401 points from 0 to 1.5 times the sixth lowest "
                    "aeroelastic frequency")
     p.add_argument("--approach", default="nonlinear", choices=["linear", "self-weight", "nonlinear", "incremental"],
@@ -83,9 +83,6 @@ def run_gust(args) -> int:
     if args.approach == "incremental" and args.u0 is None:
         raise InputError("--u0", "the incremental approach needs the prestress speed", hint="e.g. --u0 20")
     freqs = args.frequencies
-    if freqs is not None and np.any(np.diff(freqs) <= 0):
-        raise InputError("--frequencies", "the frequencies must increase", value=freqs.tolist(),
-                         hint="start:stop:count with start < stop and count >= 2")
     if args.tuned_gust is not None and (args.turbulence is not None or freqs is not None):
         raise InputError("--tuned-gust", "a discrete-gust search takes no --turbulence or --frequencies",
                          hint="run the frequency response and the discrete gusts separately")

@@ -36,7 +36,7 @@ def register(sub) -> None:
                         "flight-dynamic modes named (default: natural modes about the static equilibrium)")
     add_number(m, "--speed", bounds=SPEED, help="with --about trim: the airspeed (m/s); default: flight.speed")
     m.add_argument("--rigid", action="store_true", help="with --about trim: the aircraft made rigid")
-    add_range(m, "--speeds", bounds=SPEED, help="aeroelastic frequencies and damping versus speed (m/s)")
+    add_range(m, "--speeds", bounds=SPEED, increasing=True, help="aeroelastic frequencies and damping versus speed (m/s)")
     add_range(m, "--store-eta", bounds=SPAN_FRACTION, help="frequencies versus the position of store 0 (span fraction)")
     m.add_argument("--theodorsen", action="store_true",
                    help="with --speeds: exact Theodorsen C(k) instead of the model's Jones approximation (p-k)")

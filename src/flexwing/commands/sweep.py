@@ -34,7 +34,7 @@ def register(sub) -> None:
     add_number(a, "--speed", bounds=SPEED,
                help="static: airspeed (m/s; default each case's flight.speed); simulate: airspeed")
     a.add_argument("--linear-structure", action="store_true", help="static: small-displacement structure")
-    add_range(a, "--speeds", bounds=SPEED, min_count=2, help="flutter: speed sweep (m/s)")
+    add_range(a, "--speeds", bounds=SPEED, min_count=2, increasing=True, help="flutter: speed sweep (m/s)")
     a.add_argument("--approach", choices=["linear", "self-weight", "nonlinear", "incremental"],
                    help="flutter: prestress of the linearisation (default nonlinear)")
     add_number(a, "--u0", bounds=SPEED, help="flutter: prestress speed (m/s) of the incremental approach")
