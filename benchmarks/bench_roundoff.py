@@ -1,6 +1,6 @@
 """How much of ``flexwing reproduce`` survives a change of round-off size: the tables of one run
-against those of a run whose every static equilibrium is moved by about one unit in the last
-place (``SIZE`` m or rad on each unknown, random, after Newton has converged), piece by piece.
+against those of runs whose every static equilibrium is moved by about one unit in the last place
+(``SIZE`` m or rad on each unknown, random, after Newton has converged), table by table.
 
     python benchmarks/run.py roundoff                       # the quick settings (three runs, 1.5 min)
     FLEXWING_BENCH_FULL=1 python benchmarks/run.py roundoff # the full runs docs/validation.md is made of (5 min)
@@ -11,8 +11,8 @@ Each row is one table of the run: the largest relative change of any of its numb
 A table whose numbers move by more than the contract's 1e-8 here cannot keep them to 1e-8 under
 any such change; only the same arithmetic, bit for bit, does.  Numbers found by an iteration to a
 tolerance (a crossing refined to 0.01 m/s, a corrector's 1e-5 rad, the steps a continuation
-takes) move by up to that tolerance; differences of close numbers (the ``diff`` columns) move
-most, relative to themselves.
+takes) move by up to that tolerance; differences of close numbers (the difference and percent
+columns) move most, relative to themselves.
 """
 
 from __future__ import annotations
