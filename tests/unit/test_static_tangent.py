@@ -129,7 +129,10 @@ def test_with_the_strips_in_the_air_too(name):
 @pytest.mark.parametrize("fused_call", ["_fused_static_tangent", "_fused_static_forces"])
 @pytest.mark.parametrize("speed", [0.0, 30.0])
 def test_a_static_solve_is_the_same_with_and_without_the_fused_kernels(monkeypatch, speed, fused_call):
+    """Newton's Python loop with and without each fused kernel (the loop in one call is left out
+    here: it is compared with the Python loop below)."""
     case = set_case_value(load_case("tang_dowell_store"), "wing.elements", 20)
+    monkeypatch.setattr(Residual, "fused_newton", lambda self, *a: None)
     with compiled.use_compiled(True):
         fused = solve_static(case, speed=speed)
         monkeypatch.setattr(Residual, fused_call, lambda self, *a: None)
@@ -137,6 +140,135 @@ def test_a_static_solve_is_the_same_with_and_without_the_fused_kernels(monkeypat
     assert fused.converged and fused.iterations == plain.iterations
     np.testing.assert_array_equal(fused.state.x, plain.state.x)
     np.testing.assert_array_equal(fused.state.p, plain.state.p)
+
+
+def _cantilever(n: int, force, moment=(0.0, 0.0, 0.0)) -> Case:
+    return beam_case(n=n, L=10.0, loads=[tip_load(force=force, moment=moment)], EI=1.0e6, GJ=1.0e6, EI_lag=1.0e6,
+                     EA=693.0e6, GA_chord=231.0e6, GA_flap=231.0e6, mass=1.0, inertia_twist=1.0)
+
+
+def kinked() -> Case:
+    """Two members joined end to end at an angle (20 elements: a banded tangent), weight and a
+    three-dimensional tip load."""
+    a = Member("a", ((0.0, 0.0, 0.0), (0.0, 1.0, 0.0)), 12, (SEC,))
+    b = Member("b", ((0.0, 1.0, 0.0), (0.4, 1.8, 0.2)), 8, (SEC,))
+    load = PointLoad(eta=1.0, member="b", force=(1e5, 0.0, -3e5), moment=(0.0, 2e4, 0.0))
+    return Case(members=(a, b), joints=(Joint(MemberPoint("a", 1.0), MemberPoint("b", 0.0)),),
+                clamps=(Clamp(MemberPoint("a", 0.0)),), loads=(load,), flight=Flight(gravity=9.81))
+
+
+def _stopped(case: Case) -> Case:
+    """Three iterations allowed and no load stepping: Newton stops short."""
+    from dataclasses import replace
+
+    return replace(case, solver=replace(case.solver, max_iterations=3, adaptive=False))
+
+
+NEWTON = {  # case, speed (m/s); 20 elements or more: a banded tangent (smaller ones go to SuperLU)
+    "geradin_cardona, 20 el.": (lambda: _cantilever(20, (0.0, 0.0, 600e3)), 0.0),
+    # rotations about every axis, load steps cut back: every operation of the update matters
+    "geradin_cardona, 3-D tip force and moment": (lambda: _cantilever(20, (150e3, 40e3, 300e3), (2e4, 5e4, -3e4)),
+                                                  0.0),
+    "geradin_cardona, stopped short": (lambda: _stopped(_cantilever(20, (0.0, 0.0, 600e3))), 0.0),
+    "two members, kinked": (kinked, 0.0),
+    "tang_dowell_store at rest": (lambda: set_case_value(load_case("tang_dowell_store"), "wing.elements", 20), 0.0),
+    "tang_dowell_store at 30 m/s": (lambda: set_case_value(load_case("tang_dowell_store"), "wing.elements", 20),
+                                    30.0),
+    "tang_dowell_naca0012 at 30 m/s, 2.2 deg": (lambda: set_case_value(load_case("tang_dowell_naca0012"),
+                                                                      "flight.root_aoa_deg", 2.2), 30.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(NEWTON))
+def test_newton_at_rest_in_one_call_is_the_python_loop_bit_for_bit(monkeypatch, name):
+    """flexwing.system.kernels.newton_at_rest against flexwing.solvers.newton.newton_iterations:
+    the same states, iterations, residual norm and outcome, to the last bit."""
+    make, speed = NEWTON[name]
+    case = make()
+    served = []
+    one_call = Residual.fused_newton
+
+    def counted(self, *a):
+        got = one_call(self, *a)
+        served.append(got is not None)
+        return got
+
+    with compiled.use_compiled(True):
+        monkeypatch.setattr(Residual, "fused_newton", counted)
+        fast = solve_static(case, speed=speed)
+        monkeypatch.setattr(Residual, "fused_newton", lambda self, *a: None)
+        loop = solve_static(case, speed=speed)
+    assert served and all(served)  # every load step in one call
+    assert (fast.converged, fast.iterations, fast.load_level, fast.message) == \
+        (loop.converged, loop.iterations, loop.load_level, loop.message)
+    assert fast.residual_norm == loop.residual_norm
+    np.testing.assert_array_equal(fast.state.x, loop.state.x)
+    np.testing.assert_array_equal(fast.state.p, loop.state.p)
+    if "stopped" in name:
+        assert not fast.converged
+    else:
+        assert fast.converged and fast.iterations > 0
+
+
+def test_the_compiled_update_gives_numpys_quaternions():
+    """The update of Newton in one call against Residual.update's numpy (rotations in all three
+    axes, series and closed forms, one node and many): where this machine's numpy takes its sums
+    in another order the loop in one call stands aside (_update_agrees) and this check is moot."""
+    from flexwing.structure.rotations import _QUAT_MUL, quat_from_rotvec, quat_mul
+    from flexwing.system.residual import _update_agrees
+
+    with compiled.use_compiled(True):
+        if not _update_agrees():
+            pytest.skip("this machine's numpy sums in another order: Newton at rest runs its Python loop")
+        SK = compiled.kernels("system")
+    rng = np.random.default_rng(7)
+    for n in (1, 4, 20, 41):
+        for size in (1e-4, 0.02, 0.5, 3.0):
+            D = rng.standard_normal((n, 6))
+            D[:, 3:] *= size
+            p = quat_from_rotvec(rng.standard_normal((n, 3)))
+            q = quat_mul(quat_from_rotvec(D[:, 3:]), p)
+            got, norm = SK.update_probe(D, p, np.ascontiguousarray(_QUAT_MUL[0]), D.ravel())
+            np.testing.assert_array_equal(got, q / np.linalg.norm(q, axis=1)[:, None])
+            assert norm == np.linalg.norm(D.ravel())
+
+
+def test_what_newton_in_one_call_does_not_serve_runs_the_python_loop():
+    """The strain update, a tangent out of a narrow band (SuperLU's: a small structure, a tree)
+    and every residual the fused kernels leave to numpy keep Newton's loop."""
+    from flexwing.analysis.static import newton_problem
+
+    with compiled.use_compiled(True):
+        residual = static_residual(load_case("tang_dowell_store"))
+        assert newton_problem(residual, "strain").iterations is None
+        assert newton_problem(residual, "nodal").iterations is not None
+        opts = residual.case.solver
+        assert residual.fused_newton(residual.reference_state(), 1.0, opts) is not None
+        for other in _not_served() + tuple(static_residual(make()) for make in (frame_with_weight, star,
+                                                                               geradin_cardona)):
+            assert other.fused_newton(other.reference_state(), 1.0, opts) is None
+    with compiled.use_compiled(False):
+        assert residual.fused_newton(residual.reference_state(), 1.0, opts) is None
+
+
+def test_the_compiled_move_of_a_tree_is_residual_update():
+    """The update of the free nodes of a structure that is not a chain (kernels._move, chain =
+    False) against Residual.update, bit for bit."""
+    from flexwing.structure.rotations import _QUAT_MUL
+
+    rng = np.random.default_rng(3)
+    with compiled.use_compiled(True):
+        residual = static_residual(star())
+        SK = compiled.kernels("system")
+        assert not residual.topology.is_chain
+        state = solve_static(star()).state
+        for size in (1e-4, 0.3):
+            d = size * rng.standard_normal(residual.n_dof)
+            ref = residual.update(state, d)
+            x, p = np.array(state.x), np.array(state.p)
+            SK._move(x, p, residual._fused_beam_data()[0], d, False, np.ascontiguousarray(_QUAT_MUL[0]))
+            np.testing.assert_array_equal(x, ref.x)
+            np.testing.assert_array_equal(p, ref.p)
 
 
 def _not_served():

@@ -34,7 +34,7 @@ def newton_problem(residual: Residual, update: str = "nodal") -> Problem:
     corrections move the structure by :meth:`Residual.update` (``"nodal"``) or
     :meth:`Residual.strain_update` (``"strain"``), the case's ``[solver] update``."""
     return Problem(residual.static_residual, residual.static_jacobian, residual.corrector(update),
-                   residual.increment_norm)
+                   residual.increment_norm, residual.fused_newton if update == "nodal" else None)
 
 
 def solve_static(

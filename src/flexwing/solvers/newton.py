@@ -35,6 +35,9 @@ class Problem:
     jacobian: Callable[[Any, float], Any]  # (state, lam) -> sparse matrix
     update: Callable[[Any, np.ndarray], Any]  # (state, dq) -> state
     increment_norm: Callable[[np.ndarray], float] | None = None  # dimensionless size of a correction
+    #: Newton at one load level in one call, the same iterations (state, lam, options) ->
+    #: (state, converged, iterations, norm), or None where it does not serve
+    iterations: Callable[[Any, float, Solver], Any] | None = None
 
 #: the largest correction (rotation in rad, translation per span) applied in one iteration
 MAX_STEP = 1.0
@@ -83,12 +86,17 @@ _BANDS: dict = {}
 def _band_layout(K):
     """(lower, upper, flat index of each stored entry in gbsv's (2 l + u + 1, n) storage) of a CSC
     matrix whose non-zeros lie in a narrow band, or None; cached per pattern."""
-    key = (K.shape, K.indptr.tobytes(), K.indices.tobytes())
+    return band_layout(K.shape, K.indptr, K.indices)
+
+
+def band_layout(shape, indptr, indices):
+    """:func:`_band_layout` of the CSC pattern (``indptr``, ``indices``) of a matrix of ``shape``."""
+    key = (shape, indptr.tobytes(), indices.tobytes())
     if key in _BANDS:
         return _BANDS[key]
-    n = K.shape[0]
-    rows = K.indices.astype(np.intp)
-    cols = np.repeat(np.arange(n), np.diff(K.indptr))
+    n = shape[0]
+    rows = indices.astype(np.intp)
+    cols = np.repeat(np.arange(n), np.diff(indptr))
     lower, upper = max(int(np.max(rows - cols)), 0), max(int(np.max(cols - rows)), 0)
     got = None
     if 4 * (lower + upper + 1) < n:
@@ -109,7 +117,12 @@ def _gbsv(*dtypes):
 
 
 def newton_iterations(problem: Problem, state, lam: float, options: Solver):
-    """Newton at a fixed load level. Returns (state, converged, iterations, residual_norm)."""
+    """Newton at a fixed load level. Returns (state, converged, iterations, residual_norm).
+    (``problem.iterations``, where it serves, runs these very iterations in one compiled call.)"""
+    if problem.iterations is not None:
+        got = problem.iterations(state, lam, options)
+        if got is not None:
+            return got
     R, scale = problem.residual(state, lam)
     norm = float(np.linalg.norm(R))
     first = norm

@@ -34,6 +34,9 @@ _P = _nt.CPointer
 #: LAPACK's dgetrs(trans, n, nrhs, a, lda, ipiv, b, ldb, info)
 _getrs = lapack("dgetrs", _nt.void(_P(_nt.int8), _P(_nt.int32), _P(_nt.int32), _P(_nt.float64), _P(_nt.int32),
                                    _P(_nt.int32), _P(_nt.float64), _P(_nt.int32), _P(_nt.int32)))
+#: LAPACK's dgbsv(n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info): the banded solve of Newton at rest
+_gbsv = lapack("dgbsv", _nt.void(_P(_nt.int32), _P(_nt.int32), _P(_nt.int32), _P(_nt.int32), _P(_nt.float64),
+                                 _P(_nt.int32), _P(_nt.int32), _P(_nt.float64), _P(_nt.int32), _P(_nt.int32)))
 #: the rule of the integrator's iterations, compiled from its one source
 _decision = jit(MN.decision)
 
@@ -534,3 +537,190 @@ def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_
             for c in range(6):
                 acc[n, c] = 0j
     return out
+
+
+# ---- Newton at rest in one compiled call ------------------------------------------------------------
+@jit
+def quat_update(D, p, table):
+    """Quaternions (N, 4) of :meth:`flexwing.structure.beam.BeamState.updated` (and of the free
+    nodes in :meth:`flexwing.system.residual.Residual.update`): exp(D[:, 3:]) (x) p, normalised, with
+    numpy's operations in numpy's order, so that the numbers are the same to the last bit where
+    :func:`update_agrees` says so: the rotation's psi . psi as ``einsum`` sums three products
+    ((0 + 2) + 1), the series or closed form of ``quat_from_rotvec``, the product as one BLAS
+    product with the table of ``rotations.quat_mul`` (``np.dot``: the BLAS routine numpy calls),
+    and the norm as a sum of the four squares in order."""
+    N = D.shape[0]
+    ab = np.empty((N, 16))
+    for n in range(N):
+        r0, r1, r2 = D[n, 3], D[n, 4], D[n, 5]
+        t = (r0 * r0 + r2 * r2) + r1 * r1
+        if abs(t) < K.SMALL:
+            c = 1 - t / 8 + t * t / 384 - t ** 3.0 / 46080
+            sn = 0.5 - t / 48 + t * t / 3840 - t ** 3.0 / 645120
+        else:
+            c = np.cos(np.sqrt(t) / 2)
+            sn = np.sin(np.sqrt(t) / 2) / np.sqrt(t)
+        a0, a1, a2, a3 = c, sn * r0, sn * r1, sn * r2
+        for j in range(4):
+            ab[n, j] = a0 * p[n, j]
+            ab[n, 4 + j] = a1 * p[n, j]
+            ab[n, 8 + j] = a2 * p[n, j]
+            ab[n, 12 + j] = a3 * p[n, j]
+    q = np.dot(ab, table)
+    for n in range(N):
+        s = q[n, 0] * q[n, 0]
+        s = s + q[n, 1] * q[n, 1]
+        s = s + q[n, 2] * q[n, 2]
+        s = s + q[n, 3] * q[n, 3]
+        s = np.sqrt(s)
+        for c in range(4):
+            q[n, c] = q[n, c] / s
+    return q
+
+
+@jit
+def _move(x, p, free, d, chain, table):
+    """``x``, ``p`` moved in place by the correction ``d`` (n_dof,) of the free nodes, as
+    :meth:`flexwing.system.residual.Residual.update` moves them (a chain: every node, the clamped
+    ones by zero)."""
+    F = free.shape[0]
+    if chain:
+        N = x.shape[0]
+        D = np.zeros((N, 6))
+        for k in range(F):
+            for c in range(6):
+                D[free[k], c] = d[6 * k + c]
+        q = quat_update(D, p, table)
+        for n in range(N):
+            for c in range(3):
+                x[n, c] = x[n, c] + D[n, c]
+            for c in range(4):
+                p[n, c] = q[n, c]
+        return
+    D = np.empty((F, 6))
+    pf = np.empty((F, 4))
+    for k in range(F):
+        for c in range(6):
+            D[k, c] = d[6 * k + c]
+        for c in range(4):
+            pf[k, c] = p[free[k], c]
+    q = quat_update(D, pf, table)
+    for k in range(F):
+        n = free[k]
+        for c in range(3):
+            x[n, c] += D[k, c]
+        for c in range(4):
+            p[n, c] = q[k, c]
+
+
+@jit
+def _rest_residual(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
+                   strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho, Lf, Lj, Sf, Sj, mc, air_scale,
+                   scaled, load_node, load_F, load_M, load_scale, loaded, R):
+    """R (into ``R``), its norm and the force scale of
+    :meth:`flexwing.system.residual.Residual.static_residual`: the norms as numpy takes them
+    (``sqrt`` of BLAS's dot of the reduced rows)."""
+    f_int, applied = static_forces(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g,
+                                   gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                                   Lf, Lj, Sf, Sj, mc, air_scale, scaled, load_node, load_F, load_M, load_scale,
+                                   loaded)
+    F = free.shape[0]
+    fa = np.empty(6 * F)
+    fi = np.empty(6 * F)
+    for k in range(F):
+        n = free[k]
+        for c in range(6):
+            R[6 * k + c] = f_int[n, c] - applied[n, c]
+            fa[6 * k + c] = applied[n, c]
+            fi[6 * k + c] = f_int[n, c]
+    return norm2(R), max(norm2(fa), norm2(fi))
+
+
+@jit
+def norm2(v):
+    """numpy's ``np.linalg.norm`` of a vector: the root of BLAS's dot."""
+    return np.sqrt(np.dot(v, v))
+
+
+@jit
+def update_probe(D, p, table, v):
+    """(:func:`quat_update` (D, p), :func:`norm2` (v)) in one call, for the check that they give
+    numpy's numbers (:func:`flexwing.system.residual._update_agrees`)."""
+    return quat_update(D, p, table), norm2(v)
+
+
+@jit
+def newton_at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
+                   strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho, Lf, Lj, Sf, Sj, mc, air_scale,
+                   scaled, load_node, load_F, load_M, load_scale, loaded, step, indptr, rows, band_at, kl, ku,
+                   chain, table, tolerance, max_iterations, length_scale, max_step, increment_tol):
+    """Newton at one load level, in one call: :func:`flexwing.solvers.newton.newton_iterations`
+    step for step (the same tests in the same order) on :func:`static_forces`,
+    :func:`static_tangent`, LAPACK's gbsv on the band storage ``sparse_solve`` fills (``band_at``:
+    each tangent value's place in the row-major (2 kl + ku + 1, n) storage) and :func:`_move`.
+    ``x``, ``p`` are moved in place; returns (converged, iterations, residual norm)."""
+    F = free.shape[0]
+    n = 6 * F
+    R = np.empty(n)
+    norm, scale = _rest_residual(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g,
+                                 gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                                 Lf, Lj, Sf, Sj, mc, air_scale, scaled, load_node, load_F, load_M, load_scale,
+                                 loaded, R)
+    first = norm
+    tol = tolerance * max(scale, 1e-300)
+    ld = 2 * kl + ku + 1
+    band = np.empty(ld * n)
+    ab = np.empty(ld * n)  # column-major, as LAPACK reads it
+    ipiv = np.zeros(n, np.int32)
+    dims = np.array([n, kl, ku, 1, ld, 0], np.int32)
+    d = np.empty(n)
+    for it in range(1, max_iterations + 1):
+        if norm <= tol:
+            return True, it - 1, norm
+        if not np.isfinite(norm) or norm > 1e8 * max(first, tol):
+            return False, it - 1, norm
+        values = static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g,
+                                gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                                Lf, Lj, Sf, Sj, mc, air_scale, scaled, step, indptr, rows)
+        band[:] = 0.0
+        for k in range(values.shape[0]):
+            band[band_at[k]] = values[k]
+        for r in range(ld):
+            for c in range(n):
+                ab[c * ld + r] = band[r * n + c]
+        for k in range(n):
+            d[k] = -R[k]
+        _gbsv(dims[0:].ctypes, dims[1:].ctypes, dims[2:].ctypes, dims[3:].ctypes, ab.ctypes, dims[4:].ctypes,
+              ipiv.ctypes, d.ctypes, dims[0:].ctypes, dims[5:].ctypes)
+        if dims[5] != 0:  # singular (or a bad argument): the Python loop's "singular tangent"
+            return False, it, norm
+        if not np.all(np.isfinite(d)):
+            return False, it, norm
+        size = _increment_norm(d, F, length_scale)
+        if size > max_step:
+            f = max_step / size
+            for k in range(n):
+                d[k] = d[k] * f
+            size = _increment_norm(d, F, length_scale)
+        _move(x, p, free, d, chain, table)
+        prev = norm
+        norm, scale = _rest_residual(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass,
+                                     g, gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
+                                     Lf, Lj, Sf, Sj, mc, air_scale, scaled, load_node, load_F, load_M, load_scale,
+                                     loaded, R)
+        tol = tolerance * max(scale, 1e-300)
+        if size <= increment_tol and np.isfinite(norm) and norm <= 10 * prev:
+            return True, it, norm
+    return norm <= tol, max_iterations, norm
+
+
+@jit
+def _increment_norm(d, F, length_scale):
+    """:meth:`flexwing.system.residual.Residual.increment_norm` (no hinges)."""
+    t = 0.0
+    r = 0.0
+    for k in range(F):
+        for c in range(3):
+            t = max(t, abs(d[6 * k + c]))
+            r = max(r, abs(d[6 * k + 3 + c]))
+    return max(t / length_scale, r)

@@ -526,6 +526,42 @@ class Residual:
                           lam != 1.0, *loads, float(lam), bool(self.point_loads and lam != 0.0),
                           columns is not None, H, indptr, rows)
 
+    def fused_newton(self, state: BeamState, lam: float, options):
+        """Newton at rest at the load level ``lam`` in one compiled call
+        (:func:`flexwing.system.kernels.newton_at_rest`): the iterations of
+        :func:`flexwing.solvers.newton.newton_iterations` with the fused residual and tangent,
+        LAPACK's banded solve and the nodal update, the same states to the last bit. (state,
+        converged, iterations, residual norm), or None where it does not serve: where the fused
+        kernels do not, where the tangent is not banded, and on a machine where the compiled update
+        does not give numpy's numbers (:func:`_update_agrees`, asked once)."""
+        SK = self._fused_static(state)
+        if SK is None or not _update_agrees():
+            return None
+        from flexwing.numerics import H
+        from flexwing.solvers.newton import INCREMENT_TOL, MAX_STEP, band_layout
+        from flexwing.structure.rotations import _QUAT_MUL
+        from flexwing.system.sparsity import structural_pattern
+
+        pattern = structural_pattern(self.topology)
+        _, row, indptr, _ = pattern.csc_layout
+        band = band_layout(pattern.shape, indptr, row)
+        if band is None or band[0] == band[1] == 1:  # (a tridiagonal tangent: scipy's gtsv)
+            return None
+        kl, ku, at = band
+        beam = self.beam
+        loads = beam.__dict__.get("_fused_loads")
+        if loads is None:
+            self._at_rest(SK, state, lam)  # (keeps them on the beam)
+            loads = beam.__dict__["_fused_loads"]
+        x, p = np.array(state.x, float), np.array(state.p, float)
+        ok, it, norm = SK.newton_at_rest(
+            x, p, *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam), lam != 1.0,
+            *loads, float(lam), bool(self.point_loads and lam != 0.0), H, indptr, row.astype(np.int32),
+            np.ascontiguousarray(at, np.int64), int(kl), int(ku), bool(self.topology.is_chain),
+            np.ascontiguousarray(_QUAT_MUL[0]), float(options.tolerance), int(options.max_iterations),
+            float(self.case.length_scale), float(MAX_STEP), float(INCREMENT_TOL))
+        return BeamState(x, p, state.phi), bool(ok), int(it), float(norm)
+
     def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
         """The coloured complex-step tangent at rest in one compiled call
         (:func:`flexwing.system.kernels.static_tangent`), bit for bit the same matrix, where
@@ -661,6 +697,36 @@ class Residual:
         """T (6 n_node, n_dof): nodal increments of unit increments of the unknowns."""
         eye = np.eye(self.n_dof)
         return self.topology.expand(eye, state.p).reshape(self.n_dof, -1).T
+
+
+_AGREES: list = []  # the answer of _update_agrees, once per process
+
+
+def _update_agrees() -> bool:
+    """Whether the compiled update of Newton at rest (:func:`flexwing.system.kernels.quat_update`,
+    and the norms by BLAS's dot) gives numpy's numbers to the last bit on this machine: it copies
+    the order in which numpy's ``einsum`` and BLAS take their sums, so it is checked on
+    three-dimensional increments of every kind (series and closed forms, both in one array, one
+    node and several) and on norms of several lengths before it is used; asked once a process."""
+    if not _AGREES:
+        SK = compiled.kernels("system")
+        ok = SK is not None
+        if ok:
+            from flexwing.structure.rotations import _QUAT_MUL
+
+            rng = np.random.default_rng(20261218)
+            table = np.ascontiguousarray(_QUAT_MUL[0])
+            for n in (1, 2, 3, 7, 21, 64):
+                for size in (1e-3, 0.3, 2.0, None):
+                    D = rng.standard_normal((n, 6))
+                    D[:, 3:] *= rng.choice([1e-3, 1.0], (n, 1)) if size is None else size
+                    p = quat_from_rotvec(rng.standard_normal((n, 3)))
+                    q = quat_mul(quat_from_rotvec(D[:, 3:]), p)
+                    v = rng.standard_normal(6 * n)
+                    got, norm = SK.update_probe(D, p, table, v)
+                    ok &= np.array_equal(got, q / np.linalg.norm(q, axis=1)[:, None]) and norm == np.linalg.norm(v)
+        _AGREES.append(bool(ok))
+    return _AGREES[0]
 
 
 def _nodal_jacobian(beam: BeamModel, forces, state: BeamState) -> np.ndarray:
