@@ -513,6 +513,14 @@ class Residual:
         of the tangent's compressed columns its values."""
         from flexwing.numerics import H
 
+        indptr, rows = columns if columns is not None else (np.zeros(0, np.int32),) * 2
+        return SK.at_rest(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float),
+                          *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam),
+                          lam != 1.0, *self._fused_loads(), float(lam), bool(self.point_loads and lam != 0.0),
+                          columns is not None, H, indptr, rows)
+
+    def _fused_loads(self) -> tuple:
+        """The dead point loads of the fused kernels (node, force, moment; kept on the beam model)."""
         beam = self.beam
         loads = beam.__dict__.get("_fused_loads")
         if loads is None:
@@ -520,11 +528,7 @@ class Residual:
                      np.ascontiguousarray(np.reshape(beam.load_force, (-1, 3)), float),
                      np.ascontiguousarray(np.reshape(beam.load_moment, (-1, 3)), float))
             object.__setattr__(beam, "_fused_loads", loads)
-        indptr, rows = columns if columns is not None else (np.zeros(0, np.int32),) * 2
-        return SK.at_rest(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float),
-                          *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam),
-                          lam != 1.0, *loads, float(lam), bool(self.point_loads and lam != 0.0),
-                          columns is not None, H, indptr, rows)
+        return loads
 
     def fused_newton(self, state: BeamState, lam: float, options):
         """Newton at rest at the load level ``lam`` in one compiled call
@@ -548,15 +552,10 @@ class Residual:
         if band is None or band[0] == band[1] == 1:  # (a tridiagonal tangent: scipy's gtsv)
             return None
         kl, ku, at = band
-        beam = self.beam
-        loads = beam.__dict__.get("_fused_loads")
-        if loads is None:
-            self._at_rest(SK, state, lam)  # (keeps them on the beam)
-            loads = beam.__dict__["_fused_loads"]
         x, p = np.array(state.x, float), np.array(state.p, float)
         ok, it, norm = SK.newton_at_rest(
             x, p, *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam), lam != 1.0,
-            *loads, float(lam), bool(self.point_loads and lam != 0.0), H, indptr, row.astype(np.int32),
+            *self._fused_loads(), float(lam), bool(self.point_loads and lam != 0.0), H, indptr, row.astype(np.int32),
             np.ascontiguousarray(at, np.int64), int(kl), int(ku), bool(self.topology.is_chain),
             np.ascontiguousarray(_QUAT_MUL[0]), float(options.tolerance), int(options.max_iterations),
             float(self.case.length_scale), float(MAX_STEP), float(INCREMENT_TOL))
