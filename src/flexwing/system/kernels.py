@@ -653,11 +653,11 @@ def update_probe(D, p, table, v):
 def newton_at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g, gravity_on,
                    strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho, Lf, Lj, Sf, Sj, mc, air_scale,
                    scaled, load_node, load_F, load_M, load_scale, loaded, step, indptr, rows, band_at, kl, ku,
-                   chain, table, tolerance, max_iterations, length_scale, max_step, increment_tol):
+                   table, chain, tolerance, max_iterations, length_scale, max_step, increment_tol):
     """Newton at one load level, in one call: :func:`flexwing.solvers.newton.newton_iterations`
     step for step (the same tests in the same order) on :func:`static_forces`,
     :func:`static_tangent`, LAPACK's gbsv on the band storage ``sparse_solve`` fills (``band_at``:
-    each tangent value's place in the row-major (2 kl + ku + 1, n) storage) and :func:`_move`.
+    each tangent value's place in the column-major (2 kl + ku + 1, n) storage) and :func:`_move`.
     ``x``, ``p`` are moved in place; returns (converged, iterations, residual norm)."""
     F = free.shape[0]
     n = 6 * F
@@ -669,7 +669,6 @@ def newton_at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
     first = norm
     tol = tolerance * max(scale, 1e-300)
     ld = 2 * kl + ku + 1
-    band = np.empty(ld * n)
     ab = np.empty(ld * n)  # column-major, as LAPACK reads it
     ipiv = np.zeros(n, np.int32)
     dims = np.array([n, kl, ku, 1, ld, 0], np.int32)
@@ -682,12 +681,9 @@ def newton_at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
         values = static_tangent(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq, L0, C, S0, mass, g,
                                 gravity_on, strip_of, s_sign, s_a34, s_aac, s_chord, s_L0, s_b, speed, rho,
                                 Lf, Lj, Sf, Sj, mc, air_scale, scaled, step, indptr, rows)
-        band[:] = 0.0
+        ab[:] = 0.0
         for k in range(values.shape[0]):
-            band[band_at[k]] = values[k]
-        for r in range(ld):
-            for c in range(n):
-                ab[c * ld + r] = band[r * n + c]
+            ab[band_at[k]] = values[k]
         for k in range(n):
             d[k] = -R[k]
         _gbsv(dims[0:].ctypes, dims[1:].ctypes, dims[2:].ctypes, dims[3:].ctypes, ab.ctypes, dims[4:].ctypes,

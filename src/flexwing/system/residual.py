@@ -515,9 +515,14 @@ class Residual:
 
         indptr, rows = columns if columns is not None else (np.zeros(0, np.int32),) * 2
         return SK.at_rest(np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.p, float),
-                          *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam),
-                          lam != 1.0, *self._fused_loads(), float(lam), bool(self.point_loads and lam != 0.0),
-                          columns is not None, H, indptr, rows)
+                          *self._rest_arguments(lam), columns is not None, H, indptr, rows)
+
+    def _rest_arguments(self, lam: float) -> tuple:
+        """The arguments the fused kernels at rest share after (x, p), at the load level ``lam``:
+        the structure, the weight, the strips (their loads scaled by ``lam`` where it is not 1)
+        and the dead point loads (scaled by ``lam``)."""
+        return (*self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam), lam != 1.0,
+                *self._fused_loads(), float(lam), bool(self.point_loads and lam != 0.0))
 
     def _fused_loads(self) -> tuple:
         """The dead point loads of the fused kernels (node, force, moment; kept on the beam model)."""
@@ -541,25 +546,42 @@ class Residual:
         SK = self._fused_static(state)
         if SK is None or not _update_agrees():
             return None
-        from flexwing.numerics import H
-        from flexwing.solvers.newton import INCREMENT_TOL, MAX_STEP, band_layout
-        from flexwing.structure.rotations import _QUAT_MUL
-        from flexwing.system.sparsity import structural_pattern
-
-        pattern = structural_pattern(self.topology)
-        _, row, indptr, _ = pattern.csc_layout
-        band = band_layout(pattern.shape, indptr, row)
-        if band is None or band[0] == band[1] == 1:  # (a tridiagonal tangent: scipy's gtsv)
+        band = self._fused_band()
+        if band is None:
             return None
-        kl, ku, at = band
+        from flexwing.numerics import H
+        from flexwing.solvers.newton import INCREMENT_TOL, MAX_STEP
+
         x, p = np.array(state.x, float), np.array(state.p, float)
         ok, it, norm = SK.newton_at_rest(
-            x, p, *self._fused_beam_data(), *self._weight(lam), *self._fused_strip_data(), float(lam), lam != 1.0,
-            *self._fused_loads(), float(lam), bool(self.point_loads and lam != 0.0), H, indptr, row.astype(np.int32),
-            np.ascontiguousarray(at, np.int64), int(kl), int(ku), bool(self.topology.is_chain),
-            np.ascontiguousarray(_QUAT_MUL[0]), float(options.tolerance), int(options.max_iterations),
-            float(self.case.length_scale), float(MAX_STEP), float(INCREMENT_TOL))
+            x, p, *self._rest_arguments(lam), H, *band, bool(self.topology.is_chain), float(options.tolerance),
+            int(options.max_iterations), float(self.case.length_scale), float(MAX_STEP), float(INCREMENT_TOL))
         return BeamState(x, p, state.phi), bool(ok), int(it), float(norm)
+
+    def _fused_band(self):
+        """(indptr, rows, place of each tangent value in LAPACK's column-major band storage, kl, ku,
+        the quaternion product's table) of :func:`flexwing.system.kernels.newton_at_rest` (kept on
+        the residual); None where the tangent is not banded (SuperLU's) or tridiagonal (gtsv's),
+        the solvers :func:`flexwing.solvers.newton.sparse_solve` takes there."""
+        got = self.__dict__.get("_fused_band_data")
+        if got is None:
+            from flexwing.solvers.newton import band_layout
+            from flexwing.structure.rotations import _QUAT_MUL
+            from flexwing.system.sparsity import structural_pattern
+
+            pattern = structural_pattern(self.topology)
+            _, row, indptr, _ = pattern.csc_layout
+            band = band_layout(pattern.shape, indptr, row)
+            got = ()
+            if band is not None and not band[0] == band[1] == 1:
+                kl, ku, at = band
+                n, ld = pattern.shape[0], 2 * kl + ku + 1
+                at = np.asarray(at, np.int64)
+                column_major = (at % n) * ld + at // n  # (row r, column c) of the (ld, n) storage
+                got = (indptr, row.astype(np.int32), column_major, int(kl), int(ku),
+                       np.ascontiguousarray(_QUAT_MUL[0]))
+            self._fused_band_data = got
+        return got or None
 
     def _fused_static_tangent(self, state: BeamState, lam: float, pattern: ColouredPattern):
         """The coloured complex-step tangent at rest in one compiled call
