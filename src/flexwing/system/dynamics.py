@@ -21,14 +21,25 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.numerics import ColouredPattern
-from flexwing.structure.beam import BeamState, chain_positions, element_frames, kinematics, with_positions
-from flexwing.structure.rotations import matvec, quat_from_rotvec, quat_mul, quat_to_matrix
+from flexwing.structure.beam import (BeamState, ElementFrames, _remember, chain_positions, element_frames, kinematics,
+                                     with_positions)
+from flexwing.structure.rotations import _QUAT_MUL, matvec, quat_from_rotvec, quat_mul, quat_to_matrix
 from flexwing.system.residual import Residual
 from flexwing.system.sparsity import step_pattern
 
 #: weight of the lag states in Newton's convergence test (the structure's translations are
 #: weighted by 1/length, its rotations by 1 rad)
 AERO_STATE_WEIGHT = 0.1
+
+
+#: whether :func:`flexwing.system.kernels.chart_configuration` gives numpy's bits (None: not yet checked)
+_CHART_AGREES: bool | None = None
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """The same shape and, element for element, the same bits (signed zeros told apart)."""
+    a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and bool(np.all(a.view(np.uint8) == b.view(np.uint8)))
 
 
 class Dynamics:
@@ -109,24 +120,34 @@ class Dynamics:
 
     def configuration(self, s, y: np.ndarray, t1: float, *, chart: bool = True):
         """(BeamState at t_{n+1}, h Dq) from the unknowns y of one step (leading axes batch)."""
+        if chart:
+            fused = self._fused_chart(s, y, t1)
+            return fused if fused is not None else self._chart_configuration(s, y, t1)
         topo = self.topology
         F = self.F
         batch = y.shape[:-1]
         Y = y[..., : 6 * F].reshape(batch + (F, 6))
         dphi = y[..., 6 * F:]
-        if chart:
-            psi = matvec(self.frames(s), Y[..., 3:])  # body -> spatial rotation increments
-            p_free = quat_mul(quat_from_rotvec(psi), s.p[topo.free])
-            x, p, phi = self._assemble(s, None, p_free, dphi, t1, batch, y.dtype)
-            rotated = BeamState(s.x, p, phi)  # the element frames depend on the rotations only
-            x = self._chain(s, x, element_frames(self.beam, rotated).Lambda_m, Y)
-            state = with_positions(rotated, x)
-            dq = np.concatenate((state.x[..., topo.free, :] - s.x[topo.free], psi), axis=-1)
-            return state, np.concatenate((dq.reshape(batch + (-1,)), dphi), axis=-1)
         x_free = s.x[topo.free] + Y[..., :3]
         p_free = quat_mul(quat_from_rotvec(Y[..., 3:]), s.p[topo.free])
         x, p, phi = self._assemble(s, x_free, p_free, dphi, t1, batch, y.dtype)
         return BeamState(x, p, phi), y
+
+    def _chart_configuration(self, s, y: np.ndarray, t1: float):
+        """:meth:`configuration` in the strain chart, by numpy."""
+        topo = self.topology
+        F = self.F
+        batch = y.shape[:-1]
+        Y = y[..., : 6 * F].reshape(batch + (F, 6))
+        dphi = y[..., 6 * F:]
+        psi = matvec(self.frames(s), Y[..., 3:])  # body -> spatial rotation increments
+        p_free = quat_mul(quat_from_rotvec(psi), s.p[topo.free])
+        x, p, phi = self._assemble(s, None, p_free, dphi, t1, batch, y.dtype)
+        rotated = BeamState(s.x, p, phi)  # the element frames depend on the rotations only
+        x = self._chain(s, x, element_frames(self.beam, rotated).Lambda_m, Y)
+        state = with_positions(rotated, x)
+        dq = np.concatenate((state.x[..., topo.free, :] - s.x[topo.free], psi), axis=-1)
+        return state, np.concatenate((dq.reshape(batch + (-1,)), dphi), axis=-1)
 
     def _chain(self, s, x, Lm, Y):
         """Positions built along the tree from the clamps (and the rooted free nodes), each tree
@@ -190,6 +211,67 @@ class Dynamics:
         return BeamState(state.x, p, state.phi)
 
     # ---- the residual of a step in one compiled call ------------------------------------------------
+    def _tree_arrays(self):
+        """(free, fixed, branch starts, branch pointers, elements, nodes, rows) as int64 arrays: the
+        tree the fused kernels chain positions along (each branch's elements, the nodes they lead
+        to and those nodes' rows among the free ones), or None where they do not serve (hinges, a
+        free node at the root of the tree, a structure without a clamp, elements walked backwards)."""
+        topo = self.topology
+        if topo.hinges or np.any(self._rooted) or not topo.fixed.size:
+            return None
+        starts, ptr, els, nodes, rows = [], [0], [], [], []
+        for step in self._branches:
+            if step[0] != "branch" or not step[6]:  # hinge copies, elements walked backwards
+                return None
+            _, start, e, _, nd, r, _ = step
+            starts.append(start)
+            els += list(e)
+            nodes += list(nd)
+            rows += list(r)
+            ptr.append(len(els))
+        i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+        return i64(topo.free), i64(topo.fixed), i64(starts), i64(ptr), i64(els), i64(nodes), i64(rows)
+
+    def _fused_chart(self, s, y: np.ndarray, t1: float):
+        """:meth:`configuration` in the strain chart of a complex-step batch ``y`` (B, n) in one
+        compiled call (:func:`flexwing.system.kernels.chart_configuration`, bit for bit the numpy
+        operations below), or None where it does not serve: without the compiled kernels, on a tree
+        it does not chain (:meth:`_tree_arrays`), about unknowns with a rotation of their own."""
+        from flexwing import compiled
+
+        global _CHART_AGREES
+        SK = compiled.kernels("system") if y.ndim == 2 and np.iscomplexobj(y) else None
+        if SK is None or _CHART_AGREES is False:
+            return None
+        got = self.__dict__.get("_chart")
+        if got is None:
+            from flexwing.structure.beam import _kernel_ends
+
+            tree = self._tree_arrays()
+            n1, n2, Eq, L0, _ = _kernel_ends(self.beam)
+            got = self._chart = False if tree is None else (*tree, n1, n2, Eq, L0, np.ascontiguousarray(_QUAT_MUL[0]))
+        if got is False:
+            return None
+        xc, pc = self.clamp_state(t1)
+        f64 = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        ok, x, p, L1, Lm, psi, qm, dq = SK.chart_configuration(
+            np.ascontiguousarray(y, dtype=complex), f64(self.frames(s)), f64(s.p), f64(s.x), f64(xc), f64(pc), *got)
+        if not ok:
+            return None
+        rotated = BeamState(s.x, p, s.phi)
+        _remember(rotated, "_frames", self.beam, ElementFrames(L1, Lm, psi, qm))
+        if _CHART_AGREES is None:
+            # the kernel takes numpy's operations in numpy's order on this machine: checked once a
+            # process, on the first batch it serves, against numpy's; where any bit differs numpy
+            # serves the rest of the process
+            ref, ref_dq = self._chart_configuration(s, y, t1)
+            f = element_frames(self.beam, ref)
+            _CHART_AGREES = all(_same_bits(a, b) for a, b in (
+                (x, ref.x), (p, ref.p), (dq, ref_dq), (L1, f.Lambda_1), (Lm, f.Lambda_m), (psi, f.psi), (qm, f.q_m)))
+            if not _CHART_AGREES:
+                return None
+        return with_positions(rotated, x), dq
+
     def _fused_data(self):
         """The constant arrays of :func:`flexwing.system.kernels.step_residual`, or None where that
         fused kernel does not serve this system (see its module)."""
@@ -200,7 +282,7 @@ class Dynamics:
         res, topo = self.residual, self.topology
         strips = res.strips
         three_d = strips is not None and (strips.lifting_line is not None or strips._factor is not None)
-        if (topo.hinges or np.any(self._rooted) or not topo.fixed.size or res.root_pitch is not None or res.linear
+        if (res.root_pitch is not None or res.linear
                 or res.point_loads or res.dead_load is not None or (strips is not None and strips.apparent_mass)
                 or three_d or res.thrust is not None or res.controls is not None or res.steady_motion is not None
                 or self.beam.consistent is not None):  # consistent inertia: the numpy residual only
@@ -215,21 +297,13 @@ class Dynamics:
             model = strips.model.n_states
         n1, n2, Eq, L0, C = _kernel_ends(self.beam)
         S0, J0, mass = _inertia_arrays(self.beam)
-        starts, ptr, els, nodes, rows = [], [0], [], [], []
-        for step in self._branches:
-            if step[0] != "branch" or not step[6]:  # hinge copies, elements walked backwards
-                return None
-            _, start, e, _, nd, r, _ = step
-            starts.append(start)
-            els += list(e)
-            nodes += list(nd)
-            rows += list(r)
-            ptr.append(len(els))
-        i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+        tree = self._tree_arrays()
+        if tree is None:
+            return None
         n = self.n_free
         C_s = self.damping
-        data = [i64(topo.free), i64(topo.fixed), np.ascontiguousarray(self.beam.X0[topo.fixed], float),
-                i64(starts), i64(ptr), i64(els), i64(nodes), i64(rows), n1, n2, Eq, L0, C, S0, J0, mass,
+        data = [*tree[:2], np.ascontiguousarray(self.beam.X0[topo.fixed], float), *tree[2:], n1, n2, Eq, L0, C, S0,
+                J0, mass,
                 np.zeros((0, 3)) if self.beam.weight_offset is None else np.ascontiguousarray(self.beam.weight_offset),
                 np.ascontiguousarray(res.g, float),
                 np.ascontiguousarray(C_s, float) if C_s is not None else np.zeros((0, n)), C_s is not None, model]

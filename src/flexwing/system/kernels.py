@@ -539,6 +539,212 @@ def perturbed_rows(x, p, L1, Lm, psi, free, n1, n2, L0, C, S0, mass, g, gravity_
     return out
 
 
+# ---- the strain chart's configurations of a complex-step batch ---------------------------------------
+@jit
+def _csum3(a0, b0, a1, b1, a2, b2):
+    """(a0 + i b0) + (a1 + i b1) + (a2 + i b2) in ``einsum``'s order ((0 + 1) + 2)."""
+    return (a0 + a1) + a2, (b0 + b1) + b2
+
+
+@jit
+def _cdiv(ar, ai, d):
+    """(ar + i ai) / d for a real d, as numpy divides by the complex (d + 0i) (Smith's form)."""
+    rat = 0.0 / d
+    scl = 1.0 / (d + 0.0 * rat)
+    return (ar + ai * rat) * scl, (ai - ar * rat) * scl
+
+
+@jit
+def _cmul(ar, ai, br, bi):
+    """(ar + i ai)(br + i bi), each part one rounded sum of two rounded products."""
+    return ar * br - ai * bi, ar * bi + ai * br
+
+
+@jit
+def _cpow3(ar, ai):
+    """(ar + i ai)**3 as numpy's complex power takes it: a (a a), and a complex zero to (+0, +0)."""
+    if ar == 0.0 and ai == 0.0:
+        return 0.0, 0.0
+    sr, si = _cmul(ar, ai, ar, ai)
+    return _cmul(ar, ai, sr, si)
+
+
+@jit
+def _series(tr, ti, c0, c1, c2, c3):
+    """c0 - t / c1 + t t / c2 - t**3 / c3 of a complex t, in numpy's operations and order (the series
+    of ``rotations.quat_from_rotvec``)."""
+    dr, di = _cdiv(tr, ti, c1)
+    ar, ai = c0 - dr, 0.0 - di
+    sr, si = _cmul(tr, ti, tr, ti)
+    dr, di = _cdiv(sr, si, c2)
+    ar, ai = ar + dr, ai + di
+    sr, si = _cpow3(tr, ti)
+    dr, di = _cdiv(sr, si, c3)
+    return ar - dr, ai - di
+
+
+@jit
+def _same(a, b):
+    """Two complex numbers the same to the last bit (signed zeros told apart, NaN never)."""
+    return (a.real == b.real and a.imag == b.imag and math.copysign(1.0, a.real) == math.copysign(1.0, b.real)
+            and math.copysign(1.0, a.imag) == math.copysign(1.0, b.imag))
+
+
+@jit
+def _frames_of_batch(p, n1, n2, Eq):
+    """:func:`flexwing.structure.kernels.element_frames` of a batch (B, N, 4) whose members differ
+    from the first in a few nodes' rotations (a complex-step batch): an element whose two nodes'
+    rotations are the first member's to the last bit has that member's frames (the same function of
+    the same numbers), the others are computed."""
+    B = p.shape[0]
+    E = n1.shape[0]
+    L1 = np.empty((B, E, 3, 3), p.dtype)
+    Lm = np.empty((B, E, 3, 3), p.dtype)
+    psi = np.empty((B, E, 3), p.dtype)
+    qm = np.empty((B, E, 4), p.dtype)
+    for k in range(B):
+        for e in range(E):
+            i, j = n1[e], n2[e]
+            if k > 0:
+                same = True
+                for c in range(4):
+                    if not (_same(p[k, i, c], p[0, i, c]) and _same(p[k, j, c], p[0, j, c])):
+                        same = False
+                        break
+                if same:
+                    L1[k, e] = L1[0, e]
+                    Lm[k, e] = Lm[0, e]
+                    psi[k, e] = psi[0, e]
+                    qm[k, e] = qm[0, e]
+                    continue
+            m0, m1, m2, m3 = K.element_frame(p[k, i, 0], p[k, i, 1], p[k, i, 2], p[k, i, 3], p[k, j, 0], p[k, j, 1],
+                                             p[k, j, 2], p[k, j, 3], Eq[e], L1[k, e], Lm[k, e], psi[k, e])
+            qm[k, e, 0], qm[k, e, 1], qm[k, e, 2], qm[k, e, 3] = m0, m1, m2, m3
+    return L1, Lm, psi, qm
+
+
+@jit
+def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, br_elem, br_node, br_row,
+                        n1, n2, Eq, L0, table):
+    """The configurations of a complex-step batch of strain-chart unknowns ``Y`` (B, 6 F) whose
+    rotations have no real part (the chart's directional derivatives about a state,
+    :func:`flexwing.system.linear.chart_matrices`): :meth:`flexwing.system.dynamics.Dynamics.configuration`
+    with numpy's operations in numpy's order.
+
+    - psi = R Y_rot and psi . psi as ``einsum`` sums three complex products ((0 + 1) + 2), the
+      frames R promoted to complex;
+    - exp(psi) by the series of ``rotations.quat_from_rotvec``: numpy divides by the complex (d + 0i)
+      (Smith's form) and takes t**3 as t (t t);
+    - the quaternion product as the BLAS product with the complex table of ``rotations.quat_mul``
+      sums its 16 terms, in order;
+    - the element frames by :func:`flexwing.structure.kernels.element_frame` (:func:`_frames_of_batch`);
+    - the positions chained as ``chain_positions`` does: L0 Lambda_m (Gamma + e2) by ``einsum``,
+      then the running sum along each branch.
+
+    A member's node whose rotation unknowns are the first member's to the last bit takes that
+    member's quaternion (the same numbers by the same operations).
+
+    Returns (ok, x, p, L1, Lm, psi_e, q_m, dq).  ok is False, and nothing else meaningful, where a
+    rotation unknown has a real part (numpy's elementwise complex products, with a fused
+    multiply-add, would then differ from these in the last bit; without one every such product
+    here is exact) or where psi . psi reaches numpy's closed form (``rotations._SMALL``)."""
+    B = Y.shape[0]
+    F = free.shape[0]
+    N = x_n.shape[0]
+    x = np.empty((B, N, 3), np.complex128)
+    p = np.empty((B, N, 4), np.complex128)
+    dq = np.empty((B, 6 * F), np.complex128)
+    no3 = np.empty((0, 0, 3, 3), np.complex128)
+    no = (no3, no3, np.empty((0, 0, 3), np.complex128), np.empty((0, 0, 4), np.complex128))
+    for b in range(B):
+        for r in range(F):
+            for a in range(3):
+                if Y[b, 6 * r + 3 + a].real != 0.0:
+                    return False, x, p, no[0], no[1], no[2], no[3], dq
+    ab_r = np.empty(16)
+    ab_i = np.empty(16)
+    q = np.empty(6)
+    pr = np.empty(3)
+    pi = np.empty(3)
+    er = np.empty(4)
+    ei = np.empty(4)
+    gr = np.empty(3)
+    gi = np.empty(3)
+    ch_r = np.empty(3)
+    ch_i = np.empty(3)
+    for b in range(B):
+        for i in range(fixed.shape[0]):
+            n = fixed[i]
+            for a in range(3):
+                x[b, n, a] = complex(xc[i, a], 0.0)
+            for a in range(4):
+                p[b, n, a] = complex(pc[i, a], 0.0)
+        for r in range(F):
+            n = free[r]
+            if b > 0 and _same(Y[b, 6 * r + 3], Y[0, 6 * r + 3]) and _same(Y[b, 6 * r + 4], Y[0, 6 * r + 4]) \
+                    and _same(Y[b, 6 * r + 5], Y[0, 6 * r + 5]):  # the first member's rotation: its numbers
+                for a in range(4):
+                    p[b, n, a] = p[0, n, a]
+                for a in range(3):
+                    dq[b, 6 * r + 3 + a] = dq[0, 6 * r + 3 + a]
+                continue
+            # psi = R Y_rot, R promoted to complex
+            for a in range(3):
+                for j in range(3):
+                    yr, yi = Y[b, 6 * r + 3 + j].real, Y[b, 6 * r + 3 + j].imag
+                    q[2 * j], q[2 * j + 1] = _cmul(R[r, a, j], 0.0, yr, yi)
+                pr[a], pi[a] = _csum3(q[0], q[1], q[2], q[3], q[4], q[5])
+            # exp(psi): t = psi . psi, then the series
+            q0r, q0i = _cmul(pr[0], pi[0], pr[0], pi[0])
+            q1r, q1i = _cmul(pr[1], pi[1], pr[1], pi[1])
+            q2r, q2i = _cmul(pr[2], pi[2], pr[2], pi[2])
+            tr, ti = _csum3(q0r, q0i, q1r, q1i, q2r, q2i)
+            if not abs(tr) < K.SMALL:
+                return False, x, p, no[0], no[1], no[2], no[3], dq
+            cr, ci = _series(tr, ti, 1.0, 8.0, 384.0, 46080.0)
+            sr, si = _series(tr, ti, 0.5, 48.0, 3840.0, 645120.0)
+            er[0], ei[0] = cr, ci
+            for a in range(3):
+                er[a + 1], ei[a + 1] = _cmul(sr, si, pr[a], pi[a])
+            # exp(psi) (x) p_n: the 16 products a_i b_j, then the table's sums in order
+            for i in range(4):
+                for j in range(4):
+                    ab_r[4 * i + j], ab_i[4 * i + j] = _cmul(er[i], ei[i], p_n[n, j], 0.0)
+            for c in range(4):
+                accr, acci = _cmul(ab_r[0], ab_i[0], table[0, c], 0.0)
+                for k in range(1, 16):
+                    tr_, ti_ = _cmul(ab_r[k], ab_i[k], table[k, c], 0.0)
+                    accr, acci = accr + tr_, acci + ti_
+                p[b, n, c] = complex(accr, acci)
+            for a in range(3):
+                dq[b, 6 * r + 3 + a] = complex(pr[a], pi[a])
+    L1, Lm, psi_e, qm = _frames_of_batch(p, n1, n2, Eq)
+    for b in range(B):
+        for k in range(br_start.shape[0]):
+            s0 = br_start[k]
+            for m in range(br_ptr[k], br_ptr[k + 1]):
+                e, node, r = br_elem[m], br_node[m], br_row[m]
+                # Gamma + e2 (e2 promoted to complex)
+                for a in range(3):
+                    gr[a] = Y[b, 6 * r + a].real + (1.0 if a == 1 else 0.0)
+                    gi[a] = Y[b, 6 * r + a].imag + 0.0
+                for a in range(3):
+                    for j in range(3):
+                        q[2 * j], q[2 * j + 1] = _cmul(Lm[b, e, a, j].real, Lm[b, e, a, j].imag, gr[j], gi[j])
+                    mr, mi = _csum3(q[0], q[1], q[2], q[3], q[4], q[5])
+                    dr, di = _cmul(L0[e], 0.0, mr, mi)
+                    if m == br_ptr[k]:
+                        ch_r[a], ch_i[a] = dr, di
+                    else:
+                        ch_r[a], ch_i[a] = ch_r[a] + dr, ch_i[a] + di
+                    x[b, node, a] = complex(x[b, s0, a].real + ch_r[a], x[b, s0, a].imag + ch_i[a])
+        for r in range(F):
+            n = free[r]
+            for a in range(3):
+                dq[b, 6 * r + a] = complex(x[b, n, a].real - x_n[n, a], x[b, n, a].imag - 0.0)
+    return True, x, p, L1, Lm, psi_e, qm, dq
+
+
 # ---- Newton at rest in one compiled call ------------------------------------------------------------
 @jit
 def quat_update(D, p, table):
