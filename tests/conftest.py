@@ -26,7 +26,7 @@ if "FLEXWING_CACHE_DIR" not in os.environ:
 
 def pytest_configure(config):
     """On a fresh checkout the compiled kernels are not in numba's cache yet: compile them once,
-    before any test runs (about 45 s), so that the suite runs the code users run after their first
+    before any test runs (about 1 min), so that the suite runs the code users run after their first
     command, instead of the numpy reference beside a background compilation competing for the CPU.
     ``FLEXWING_KERNELS=numpy`` runs the suite on the reference instead."""
     from flexwing import compiled

@@ -13,7 +13,7 @@ analyses the two differ by what a change of the last bit of an input makes (READ
 ``FLEXWING_KERNELS`` chooses: ``numba`` (compiled, compiling on first use if need be), ``numpy``
 (the reference) or ``auto`` (the default): compiled when numba is installed and its compiled code
 is in the cache, else the numpy reference for this process while a background process at low
-priority compiles the kernels once into the cache (about 45 s of one core), so that the first
+priority compiles the kernels once into the cache (about 1 min of one core), so that the first
 run after an install is no slower than the numpy code and the later ones are fast.
 :func:`use_compiled` switches in a running process (tests, benchmarks).  numba is imported only
 when a kernel is first needed, so ``import flexwing`` stays light; loading numba and the cached
@@ -118,7 +118,7 @@ def start_warm_up() -> bool:
 
 def compile_now() -> bool:
     """Under ``auto``, before a long job: if numba is there, its cache is cold and this process has
-    not decided yet, compile the kernels here and now (blocking, about 45 s once after installing)
+    not decided yet, compile the kernels here and now (blocking, about 1 min once after installing)
     so that the job runs the compiled code rather than the numpy reference beside a background
     compilation (in a process of its own, waited for). True if it ran the compilation."""
     import importlib.util

@@ -25,13 +25,18 @@ def warm_up() -> None:
     from flexwing.io.case_file import load_case, set_case_value
 
     with compiled.use_compiled(True):
-        for name in ("tang_dowell_store", "goland"):
-            case = set_case_value(load_case(name), "wing.elements", 4)
+        # 20 elements: a banded tangent, so Newton at rest in one call (smaller ones go to SuperLU)
+        for name, elements in (("tang_dowell_store", 20), ("goland", 4)):
+            case = set_case_value(load_case(name), "wing.elements", elements)
             U = 20.0 if name != "goland" else 100.0
             solve_static(case, speed=0.0)  # the structure's fused tangent at rest
             solve_static(case, speed=U)
             flutter_sweep(case, np.array([U, 1.1 * U]), approach="nonlinear")
             simulate(case, speed=U, t_end=0.003, dt=1e-3, perturbation="tip-velocity=0.1")
+        # a tabulated polar in a steady strip model and in Wagner's, and the lifting line
+        pazy = load_case("pazy")
+        solve_static(pazy, speed=30.0)
+        flutter_sweep(pazy, np.array([30.0, 33.0]), approach="nonlinear")
     marker = compiled._marker()
     marker.parent.mkdir(parents=True, exist_ok=True)
     for old in marker.parent.glob("flexwing-kernels-*.ok"):  # of earlier sources
