@@ -19,6 +19,8 @@ as in the reference.  Arrays carry one leading batch axis (states of a complex-s
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from flexwing.compiled import jit
@@ -121,8 +123,19 @@ def element_frame(a0, a1, a2, a3, b0, b1, b2, b3, Ee, L1, Lm, psi):
 
 
 @jit
+def same(a, b):
+    """Two numbers (real or complex) the same to the last bit (signed zeros told apart, NaN never)."""
+    return (a.real == b.real and a.imag == b.imag and math.copysign(1.0, a.real) == math.copysign(1.0, b.real)
+            and math.copysign(1.0, a.imag) == math.copysign(1.0, b.imag))
+
+
+@jit
 def element_frames(p, n1, n2, Eq):
-    """(Lambda_1, Lambda_m, psi, q_m) of every element, (B, E, 3, 3), (B, E, 3, 3), (B, E, 3), (B, E, 4)."""
+    """(Lambda_1, Lambda_m, psi, q_m) of every element, (B, E, 3, 3), (B, E, 3, 3), (B, E, 3), (B, E, 4).
+
+    An element whose two nodes' rotations are, to the last bit, those of the batch's first member
+    has that member's frames (the same function of the same numbers): the members of a
+    complex-step batch differ from one another in a few nodes."""
     B = p.shape[0]
     E = n1.shape[0]
     L1 = np.empty((B, E, 3, 3), p.dtype)
@@ -132,6 +145,18 @@ def element_frames(p, n1, n2, Eq):
     for k in range(B):
         for e in range(E):
             i, j = n1[e], n2[e]
+            if k > 0:
+                repeat = True
+                for c in range(4):
+                    if not (same(p[k, i, c], p[0, i, c]) and same(p[k, j, c], p[0, j, c])):
+                        repeat = False
+                        break
+                if repeat:
+                    L1[k, e] = L1[0, e]
+                    Lm[k, e] = Lm[0, e]
+                    psi[k, e] = psi[0, e]
+                    qm[k, e] = qm[0, e]
+                    continue
             m0, m1, m2, m3 = element_frame(p[k, i, 0], p[k, i, 1], p[k, i, 2], p[k, i, 3], p[k, j, 0], p[k, j, 1],
                                            p[k, j, 2], p[k, j, 3], Eq[e], L1[k, e], Lm[k, e], psi[k, e])
             qm[k, e, 0], qm[k, e, 1], qm[k, e, 2], qm[k, e, 3] = m0, m1, m2, m3

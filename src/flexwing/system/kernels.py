@@ -584,46 +584,6 @@ def _series(tr, ti, c0, c1, c2, c3):
 
 
 @jit
-def _same(a, b):
-    """Two complex numbers the same to the last bit (signed zeros told apart, NaN never)."""
-    return (a.real == b.real and a.imag == b.imag and math.copysign(1.0, a.real) == math.copysign(1.0, b.real)
-            and math.copysign(1.0, a.imag) == math.copysign(1.0, b.imag))
-
-
-@jit
-def _frames_of_batch(p, n1, n2, Eq):
-    """:func:`flexwing.structure.kernels.element_frames` of a batch (B, N, 4) whose members differ
-    from the first in a few nodes' rotations (a complex-step batch): an element whose two nodes'
-    rotations are the first member's to the last bit has that member's frames (the same function of
-    the same numbers), the others are computed."""
-    B = p.shape[0]
-    E = n1.shape[0]
-    L1 = np.empty((B, E, 3, 3), p.dtype)
-    Lm = np.empty((B, E, 3, 3), p.dtype)
-    psi = np.empty((B, E, 3), p.dtype)
-    qm = np.empty((B, E, 4), p.dtype)
-    for k in range(B):
-        for e in range(E):
-            i, j = n1[e], n2[e]
-            if k > 0:
-                same = True
-                for c in range(4):
-                    if not (_same(p[k, i, c], p[0, i, c]) and _same(p[k, j, c], p[0, j, c])):
-                        same = False
-                        break
-                if same:
-                    L1[k, e] = L1[0, e]
-                    Lm[k, e] = Lm[0, e]
-                    psi[k, e] = psi[0, e]
-                    qm[k, e] = qm[0, e]
-                    continue
-            m0, m1, m2, m3 = K.element_frame(p[k, i, 0], p[k, i, 1], p[k, i, 2], p[k, i, 3], p[k, j, 0], p[k, j, 1],
-                                             p[k, j, 2], p[k, j, 3], Eq[e], L1[k, e], Lm[k, e], psi[k, e])
-            qm[k, e, 0], qm[k, e, 1], qm[k, e, 2], qm[k, e, 3] = m0, m1, m2, m3
-    return L1, Lm, psi, qm
-
-
-@jit
 def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, br_elem, br_node, br_row,
                         n1, n2, Eq, L0, table):
     """The configurations of a complex-step batch of strain-chart unknowns ``Y`` (B, 6 F) whose
@@ -637,7 +597,7 @@ def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, b
       (Smith's form) and takes t**3 as t (t t);
     - the quaternion product as the BLAS product with the complex table of ``rotations.quat_mul``
       sums its 16 terms, in order;
-    - the element frames by :func:`flexwing.structure.kernels.element_frame` (:func:`_frames_of_batch`);
+    - the element frames by :func:`flexwing.structure.kernels.element_frames`;
     - the positions chained as ``chain_positions`` does: L0 Lambda_m (Gamma + e2) by ``einsum``,
       then the running sum along each branch.
 
@@ -681,8 +641,8 @@ def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, b
                 p[b, n, a] = complex(pc[i, a], 0.0)
         for r in range(F):
             n = free[r]
-            if b > 0 and _same(Y[b, 6 * r + 3], Y[0, 6 * r + 3]) and _same(Y[b, 6 * r + 4], Y[0, 6 * r + 4]) \
-                    and _same(Y[b, 6 * r + 5], Y[0, 6 * r + 5]):  # the first member's rotation: its numbers
+            if b > 0 and K.same(Y[b, 6 * r + 3], Y[0, 6 * r + 3]) and K.same(Y[b, 6 * r + 4], Y[0, 6 * r + 4]) \
+                    and K.same(Y[b, 6 * r + 5], Y[0, 6 * r + 5]):  # the first member's rotation: its numbers
                 for a in range(4):
                     p[b, n, a] = p[0, n, a]
                 for a in range(3):
@@ -718,7 +678,7 @@ def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, b
                 p[b, n, c] = complex(accr, acci)
             for a in range(3):
                 dq[b, 6 * r + 3 + a] = complex(pr[a], pi[a])
-    L1, Lm, psi_e, qm = _frames_of_batch(p, n1, n2, Eq)
+    L1, Lm, psi_e, qm = K.element_frames(p, n1, n2, Eq)
     for b in range(B):
         for k in range(br_start.shape[0]):
             s0 = br_start[k]
