@@ -220,3 +220,10 @@ def test_wind_off_tests_put_the_beam_as_stiff_as_the_wing_in_bending_or_stiffer(
         if m in P.TORSION_TEST:
             test = P.TORSION_TEST[m]
             assert 1.10 * test < twist < 1.25 * test, m
+
+
+def test_a_method_the_study_does_not_know_is_refused():
+    """``case_for`` takes one of METHODS; another name (``lifting_line``) once gave strip theory."""
+    with pytest.raises(ValueError, match="lifting-line.*got 'lifting_line'"):
+        P.case_for("lifting_line")
+    assert P.case_for("lifting-line").aero.induced == "lifting-line"

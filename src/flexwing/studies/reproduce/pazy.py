@@ -113,6 +113,8 @@ def case_for(method: str, root_deg: float = ROOT_DEG, *, speed: float = 43.0, el
     from flexwing.aero.tip_loss import riso_cesnik_tau
     from flexwing.io.case_file import load_case, set_case_values
 
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     sets = [("flight.root_aoa_deg", float(root_deg))]
     if method != "lifting-line":
         sets.append(("aero.induced", "none"))
