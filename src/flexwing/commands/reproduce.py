@@ -148,6 +148,6 @@ def _compile_first(progress: Progress) -> None:
     if compiled.mode() != "auto" or compiled.warm():
         return
     t0 = time.monotonic()
-    progress.say("compiling the kernels into numba's cache, once after installing (about 45 s)")
+    progress.say("compiling the kernels into numba's cache, once after installing (about 1 min)")
     if compiled.compile_now():
         progress.say(f"kernels compiled in {duration_text(time.monotonic() - t0)}")
