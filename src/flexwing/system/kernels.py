@@ -611,16 +611,17 @@ def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, b
     B = Y.shape[0]
     F = free.shape[0]
     N = x_n.shape[0]
-    x = np.empty((B, N, 3), np.complex128)
-    p = np.empty((B, N, 4), np.complex128)
-    dq = np.empty((B, 6 * F), np.complex128)
     no3 = np.empty((0, 0, 3, 3), np.complex128)
-    no = (no3, no3, np.empty((0, 0, 3), np.complex128), np.empty((0, 0, 4), np.complex128))
-    for b in range(B):
+    no = (no3, no3, np.empty((0, 0, 3), np.complex128), np.empty((0, 0, 4), np.complex128),
+          np.empty((0, 0), np.complex128))
+    for b in range(B):  # before anything is allocated: a batch it does not serve costs no more
         for r in range(F):
             for a in range(3):
                 if Y[b, 6 * r + 3 + a].real != 0.0:
-                    return False, x, p, no[0], no[1], no[2], no[3], dq
+                    return False, no[2], no[3], no[0], no[1], no[2], no[3], no[4]
+    x = np.empty((B, N, 3), np.complex128)
+    p = np.empty((B, N, 4), np.complex128)
+    dq = np.empty((B, 6 * F), np.complex128)
     ab_r = np.empty(16)
     ab_i = np.empty(16)
     q = np.empty(6)
@@ -660,7 +661,7 @@ def chart_configuration(Y, R, p_n, x_n, xc, pc, free, fixed, br_start, br_ptr, b
             q2r, q2i = _cmul(pr[2], pi[2], pr[2], pi[2])
             tr, ti = _csum3(q0r, q0i, q1r, q1i, q2r, q2i)
             if not abs(tr) < K.SMALL:
-                return False, x, p, no[0], no[1], no[2], no[3], dq
+                return False, no[2], no[3], no[0], no[1], no[2], no[3], no[4]
             cr, ci = _series(tr, ti, 1.0, 8.0, 384.0, 46080.0)
             sr, si = _series(tr, ti, 0.5, 48.0, 3840.0, 645120.0)
             er[0], ei[0] = cr, ci
