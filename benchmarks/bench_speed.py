@@ -23,7 +23,9 @@
 Each figure is the median of several repeats, with the spread (the smallest and the largest)
 beside it, in CPU time (of this process, or of the command's process): the machine is shared,
 and CPU time depends much less than wall time on what else runs beside; the ratios mean most
-when both trees run in the same run.
+when both trees run in the same run.  The flutter sweep's first figure is its wall time: it runs
+its speeds in threads, whose CPU times add up (the next two rows give its CPU time with them, and
+with one thread).
 ``FLEXWING_BENCH_COLD=1`` adds the first call after an install (empty compiled-code cache).
 """
 
@@ -55,6 +57,16 @@ def _repeat(fn, n):
         c1 = time.process_time() + resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime \
             + resource.getrusage(resource.RUSAGE_CHILDREN).ru_stime
         out.append(c1 - c0)
+    return out
+
+
+def _wall(fn, n):
+    """Wall times (s) of n calls: for work that runs in threads, where CPU time adds theirs up."""
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
     return out
 
 
@@ -140,12 +152,26 @@ def main():
         rows.append(dict(_row("  static + 10 modes, [solver] update = strain", _repeat(static_modes_strain, 9), "ms",
                               "", 1e3), compare_to="static + 10 modes, TD + store, 20 el."))
 
-    # flutter sweep
+    # flutter sweep: the speeds' eigenvalues run in threads (FLEXWING_THREADS, at most the two
+    # cores), so its figure is the wall time a user waits, beside the CPU time of all its threads
+    # and the CPU time with one thread (a tree that has no threads runs one whatever the variable)
     U = np.linspace(5.0, 60.0, 60)
     fl = flutter_sweep(case, U, approach="nonlinear")
     fs = "none" if fl.flutter_speed is None else f"flutter at {fl.flutter_speed:.3f} m/s"
-    rows.append(_row("60-speed nonlinear flutter sweep, TD + store, 20 el.",
-                     _repeat(lambda: flutter_sweep(case, U, approach="nonlinear"), 3), "s", "goal < 0.5 s", 1.0, fs))
+    sweep = lambda: flutter_sweep(case, U, approach="nonlinear")  # noqa: E731
+    rows.append(_row("60-speed nonlinear flutter sweep, TD + store, 20 el.", _wall(sweep, 7), "s",
+                     "goal < 0.5 s", 1.0, f"wall time; {fs}"))
+    rows.append(_row("  the same, CPU time of its threads", _repeat(sweep, 5), "s", "", 1.0))
+    threads = os.environ.get("FLEXWING_THREADS")
+    os.environ["FLEXWING_THREADS"] = "1"
+    try:
+        sweep()
+        rows.append(_row("  the same, one thread", _repeat(sweep, 5), "s", "", 1.0, "FLEXWING_THREADS=1, CPU time"))
+    finally:
+        if threads is None:
+            os.environ.pop("FLEXWING_THREADS")
+        else:
+            os.environ["FLEXWING_THREADS"] = threads
 
     rows += _accuracy_rows()
 

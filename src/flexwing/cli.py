@@ -91,10 +91,11 @@ def _kernels_for(args):
 
 def main(argv: list[str] | None = None) -> int:
     from flexwing.errors import FlexwingError
-    from flexwing.threads import pin_blas_threads
+    from flexwing.threads import analysis_threads, pin_blas_threads
 
     try:  # before numpy loads: its BLAS starts with one thread (see blas_threads below)
         pin_blas_threads(1)
+        analysis_threads()  # FLEXWING_THREADS read (and refused if it is not a count) before any work
     except FlexwingError as exc:
         print(f"flexwing: error: {exc}", file=sys.stderr)
         return exc.exit_code

@@ -32,7 +32,8 @@ _used: set[bool] = set()  # the kinds of kernels (True: compiled) this process h
 
 
 DECIDED = "FLEXWING_KERNELS_DECIDED"  # the auto choice of a parent process, inherited by its children
-KERNEL_MODULES = ("structure/kernels.py", "aero/kernels.py", "system/kernels.py", "solvers/modified_newton.py")
+KERNEL_MODULES = ("structure/kernels.py", "aero/kernels.py", "system/kernels.py", "solvers/modified_newton.py",
+                  "solvers/kernels.py")
 
 
 def mode() -> str:

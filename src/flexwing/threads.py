@@ -26,8 +26,8 @@ def pin_blas_threads(n: int = 1) -> bool:
     return True
 
 
-def thread_count(value) -> int:
-    """``value`` (``FLEXWING_BLAS_THREADS`` or an argument) as a positive number of threads."""
+def thread_count(value, name: str = "FLEXWING_BLAS_THREADS") -> int:
+    """``value`` (the environment variable ``name`` or an argument) as a positive number of threads."""
     try:
         n = int(value)
     except (TypeError, ValueError):
@@ -35,6 +35,26 @@ def thread_count(value) -> int:
     if n < 1:
         from flexwing.errors import InputError
 
-        raise InputError("FLEXWING_BLAS_THREADS", f"{value!r} is not a number of threads", value=value,
-                         hint="a whole number >= 1")
+        raise InputError(name, f"{value!r} is not a number of threads", value=value, hint="a whole number >= 1")
     return n
+
+
+#: the number of threads an analysis spreads its independent points over (see :func:`analysis_threads`)
+ANALYSIS_THREADS = "FLEXWING_THREADS"
+
+
+def analysis_threads() -> int:
+    """How many threads a flutter sweep spreads its speeds over: ``FLEXWING_THREADS`` if set, else
+    the cores this process may run on, at most two.  The eigen solves release the interpreter's lock
+    and the rest of a speed's work mostly does not, so a third thread gains nothing measurable.
+    A sweep's worker processes are started with one (each is one core's worth of work)."""
+    import os
+
+    value = os.environ.get(ANALYSIS_THREADS)
+    if value is not None:
+        return thread_count(value, ANALYSIS_THREADS)
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(2, cores))

@@ -114,10 +114,11 @@ class _Evaluator:
         everything is on the unknowns themselves."""
         key = id(eq)
         state = BeamState.reference(self.beam) if eq is None else eq.state
-        for k, entry in list(self._damping_cache.items()):
-            if k != key and _same_state(entry[0], state):  # the same configuration: the same modes, bit for bit
-                self._damping_cache = {key: entry}
-        if key not in self._damping_cache:
+        cache = self._damping_cache  # one entry; replaced, never changed (the speeds' threads share it)
+        entry = cache.get(key)
+        if entry is None:  # the same configuration as the cached one: the same modes, bit for bit
+            entry = next((e for e in cache.values() if _same_state(e[0], state)), None)
+        if entry is None:
             vacuo = Residual(self.case, self.beam, gravity=self.gravity)
             M = vacuo.mass_matrix(state)
             w2, Phi = natural_modes(vacuo, state, self.n_basis or vacuo.n_dof)
@@ -128,15 +129,20 @@ class _Evaluator:
                 entry = (state, K, M, Phi, w2, C, Phi)
             else:
                 entry = (state, K, M, None, w2, C, Phi)
-            self._damping_cache = {key: entry}
-        return self._damping_cache[key]
+        self._damping_cache = {key: entry}
+        return entry
 
     def operator(self, U: float) -> Residual:
         """The residual with the air at ``U``."""
         return Residual(self.case, self.beam, speed=U, model=self.model, gravity=self.gravity)
 
     def at(self, U: float) -> SpeedPoint:
-        eq = self.equilibrium(U)
+        return self.point(U, self.equilibrium(U))
+
+    def point(self, U: float, eq) -> SpeedPoint:
+        """The eigenvalues at ``U`` about the equilibrium ``eq`` (of :meth:`equilibrium`).  It reads
+        the evaluator and changes nothing but the modes' cache, so the speeds of a sweep can run in
+        threads once their equilibria are known."""
         state, K, M, P, w2, C, _ = self.structure_about(eq)
         op = self.operator(U)
         if P is None:
@@ -228,19 +234,7 @@ def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, toleranc
                    lift_deficiency="jones", evaluator=None):
     ev = evaluator if evaluator is not None else _Evaluator(case, approach, u0, model, n_modes, n_basis,
                                                             lift_deficiency)
-    points: list[SpeedPoint] = []
-    failed: list[float] = []
-    messages: list[str] = []
-    for U in speeds:
-        try:
-            pt = ev.at(U)
-        except ConvergenceError as exc:
-            failed.append(float(U))
-            messages.append(str(exc))
-            break  # past this speed the continuation has nothing to stand on
-        points.append(pt)
-        if progress is not None:
-            progress(pt)
+    points, failed, messages = _sweep_points(ev, speeds, progress)
     if not points:
         raise ConvergenceError(messages[0] if messages else "no speed could be analysed")
 
@@ -388,6 +382,81 @@ def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, toleranc
         lift_deficiency=lift_deficiency if isinstance(lift_deficiency, str) else "custom",
         crossings=tuple(crossings),
     )
+
+
+def _sweep_points(ev, speeds, progress):
+    """The sweep's points in speed order, up to the first speed that does not converge:
+    (points, failed speeds, messages).
+
+    The equilibria follow each other (each starts from the last), so they are solved in order; an
+    evaluator whose :meth:`_Evaluator.at` is :meth:`_Evaluator.point` at :meth:`_Evaluator.equilibrium`
+    then has the eigenvalues of each speed computed in a thread of their own while the next
+    equilibria are solved (:func:`flexwing.threads.analysis_threads`).  Each speed's numbers are
+    those of the one-thread loop, bit for bit: the same operations on the same arrays."""
+    from flexwing.threads import analysis_threads
+
+    points: list[SpeedPoint] = []
+    failed: list[float] = []
+    messages: list[str] = []
+
+    def stop(U, exc):
+        failed.append(float(U))
+        messages.append(str(exc))
+
+    threads = analysis_threads() if type(ev).at is _Evaluator.at else 1
+    if threads == 1 or len(speeds) < 2:
+        for U in speeds:
+            try:
+                pt = ev.at(U)
+            except ConvergenceError as exc:
+                stop(U, exc)
+                break  # past this speed the continuation has nothing to stand on
+            points.append(pt)
+            if progress is not None:
+                progress(pt)
+        return points, failed, messages
+
+    from concurrent.futures import ThreadPoolExecutor
+
+    eqs, futures = [], []
+    ended = None  # (speed, exception) of the first equilibrium that could not be found
+
+    def take(i) -> bool:  # the i-th point, in order; False once the sweep ends there
+        try:
+            pt = futures[i].result()
+        except ConvergenceError as exc:
+            stop(speeds[i], exc)
+            ev._last_eq = eqs[i]  # where the one-thread loop leaves the continuation
+            return False
+        points.append(pt)
+        if progress is not None:
+            progress(pt)
+        return True
+
+    pool = ThreadPoolExecutor(threads, thread_name_prefix="flexwing-speed")
+    try:
+        going = True
+        for U in speeds:
+            try:
+                eq = ev.equilibrium(U)
+            except Exception as exc:  # raised, or reported, in its turn after the points before it
+                ended = (U, exc)
+                break
+            eqs.append(eq)
+            futures.append(pool.submit(ev.point, U, eq))
+            while going and len(points) < len(futures) and futures[len(points)].done():
+                going = take(len(points))
+            if not going:
+                break
+        while going and len(points) < len(futures):
+            going = take(len(points))
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    if going and ended is not None:
+        if not isinstance(ended[1], ConvergenceError):
+            raise ended[1]
+        stop(*ended)
+    return points, failed, messages
 
 
 def _branch_labels(ev: "_Evaluator", point: SpeedPoint, vecs_first: np.ndarray):

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from flexwing import compiled
+
 #: relative asymmetry of K below which it is treated as symmetric
 SYMMETRY_TOL = 1e-6
 
@@ -48,7 +50,7 @@ def structural_modes(K: np.ndarray, M: np.ndarray, n: int, *, symmetric: bool | 
     shift = 0.0
     for _ in range(60):
         try:
-            mu, V = sla.eigh(M, Ks + shift * M, subset_by_index=[N - n, N - 1])
+            mu, V = _eigh_subset(M, Ks + shift * M, N - n, N - 1)
             break
         except sla.LinAlgError:  # K + s M is not positive definite: shift further
             shift = 1e-12 * scale if shift == 0.0 else 10.0 * shift
@@ -59,6 +61,57 @@ def structural_modes(K: np.ndarray, M: np.ndarray, n: int, *, symmetric: bool | 
     # eigh normalises V to V^T (K + s M) V = I: to unit modal mass
     V = V / np.sqrt(np.einsum("in,ij,jn->n", V, M, V))[None, :]
     return w2, V
+
+
+def _eigh_subset(a: np.ndarray, b: np.ndarray, lo: int, hi: int):
+    """``scipy.linalg.eigh(a, b, subset_by_index=[lo, hi])``, through the compiled call of the same
+    LAPACK routine when the compiled kernels are in use (:mod:`flexwing.solvers.kernels`: the same
+    bits, without holding the interpreter's lock)."""
+    k = compiled.kernels("solvers")
+    if k is None or a.dtype != np.float64 or b.dtype != np.float64:
+        return sla.eigh(a, b, subset_by_index=[lo, hi])
+    n = a.shape[0]
+    lwork = _SYGVX_WORK.get(n)
+    if lwork is None:
+        work, info = sla.lapack.dsygvx_lwork(n, uplo="L")  # scipy's query, rounded as scipy does
+        if info != 0:
+            return sla.eigh(a, b, subset_by_index=[lo, hi])
+        lwork = _SYGVX_WORK[n] = int(work)
+    w, v, m, info = k.sygvx(np.ascontiguousarray(a), np.ascontiguousarray(b), lo, hi, lwork)
+    if info == k.NOT_FINITE:
+        return sla.eigh(a, b, subset_by_index=[lo, hi])  # scipy's own error for it
+    if info != 0:  # as scipy.linalg.eigh: not positive definite, or no convergence
+        raise sla.LinAlgError(f"LAPACK's dsygvx returned info = {info}")
+    return w[:m], v[:, :m]
+
+
+_SYGVX_WORK: dict[int, int] = {}  # LAPACK's workspace for dsygvx, by the order of the matrices
+
+
+def _eig(a: np.ndarray):
+    """``scipy.linalg.eig(a, overwrite_a=True, check_finite=False)`` of a real ``a`` (eigenvalues and
+    right eigenvectors), through the compiled call of the same LAPACK routine when the compiled
+    kernels are in use (:mod:`flexwing.solvers.kernels`: the same bits, without holding the
+    interpreter's lock)."""
+    k = compiled.kernels("solvers")
+    if k is None or a.dtype != np.float64:
+        return sla.eig(a, overwrite_a=True, check_finite=False)
+    n = a.shape[0]
+    lwork = _GEEV_WORK.get(n)
+    if lwork is None:
+        work, info = sla.lapack.dgeev_lwork(n, compute_vl=0, compute_vr=1)  # scipy's query and rounding
+        if info != 0:
+            return sla.eig(a, overwrite_a=True, check_finite=False)
+        lwork = _GEEV_WORK[n] = int(work)
+    wr, wi, vr, v, info = k.geev(np.ascontiguousarray(a), lwork)
+    if info != 0:  # as scipy.linalg.eig
+        raise sla.LinAlgError(f"eig algorithm (geev) did not converge or failed (info = {info})")
+    w = wr + _I * wi  # scipy's very operations
+    return (w, vr) if v.size == 0 else (w, v)
+
+
+_GEEV_WORK: dict[int, int] = {}  # LAPACK's workspace for dgeev, by the order of the matrix
+_I = np.array(1j, dtype="F")  # scipy.linalg's imaginary unit, a complex64 array
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,7 +138,7 @@ def state_space_eigen(lin, speed: float, *, keep_real: bool = True) -> Eigen:
     A = lin.A.copy()
     try:
         A[nf:2 * nf] = sla.solve(lin.M, A[nf:2 * nf], assume_a="pos")
-        w, V = sla.eig(A, overwrite_a=True, check_finite=False)
+        w, V = _eig(A)
     except (sla.LinAlgError, np.linalg.LinAlgError):
         # nodes without mass (M singular): the generalised problem, its infinite eigenvalues left out
         (al, be), V = sla.eig(lin.A, lin.B, homogeneous_eigvals=True, check_finite=False)

@@ -62,8 +62,10 @@ def _one_blas_thread():
 
 # Each worker process is one core's worth of work: its BLAS and OpenMP libraries get one thread
 # (as Dask's nanny gives its workers) unless the user set these; two-thread BLAS on tiny
-# matrices in two processes on two cores is several times slower, not faster.
-SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+# matrices in two processes on two cores is several times slower, not faster.  The analyses'
+# own threads (a flutter sweep's speeds, ``FLEXWING_THREADS``) are kept to one as well.
+SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                   "FLEXWING_THREADS": "1"}
 
 
 class _SingleThreadedProcess(SpawnProcess):
