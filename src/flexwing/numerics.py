@@ -170,12 +170,13 @@ def _thread_pools():
     return _CONTROLLER[0]
 
 
-def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def linear_assignment(cost: np.ndarray, columns=None) -> tuple[np.ndarray, np.ndarray]:
     """Minimum-cost assignment of rows to distinct columns (rows, cols), like
     scipy.optimize.linear_sum_assignment, whose algorithm this is: shortest augmenting paths
     with dual variables (Crouse 2016, a modified Jonker-Volgenant without initialisation), the
     same visiting order and tie-breaking, so the same assignment.  For the small matrices of
-    mode tracking (it spares the import of scipy.optimize)."""
+    mode tracking (it spares the import of scipy.optimize).  ``columns``: a compiled twin of the
+    search below, (column of each row, feasible) of a (rows <= columns) float matrix."""
     cost = np.asarray(cost, dtype=float)
     if cost.ndim != 2:
         raise ValueError("expected a matrix")
@@ -187,6 +188,21 @@ def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(0, int), np.zeros(0, int)
     if np.any(np.isnan(cost)) or np.any(cost == -np.inf):
         raise ValueError("matrix contains invalid numeric entries")
+    if columns is not None:
+        col4row, feasible = columns(np.ascontiguousarray(cost))
+        if not feasible:
+            raise ValueError("cost matrix is infeasible")
+    else:
+        col4row = _shortest_paths(cost)
+    if transpose:
+        order = np.argsort(col4row, kind="stable")
+        return col4row[order], order
+    return np.arange(nr), col4row
+
+
+def _shortest_paths(cost: np.ndarray) -> np.ndarray:
+    """The column of each row of :func:`linear_assignment` (rows <= columns)."""
+    nr, nc = cost.shape
     u, v = np.zeros(nr), np.zeros(nc)
     path = np.full(nc, -1)
     col4row, row4col = np.full(nr, -1), np.full(nc, -1)
@@ -233,7 +249,4 @@ def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             col4row[i], j = j, col4row[i]
             if i == cur:
                 break
-    if transpose:
-        order = np.argsort(col4row, kind="stable")
-        return col4row[order], order
-    return np.arange(nr), col4row
+    return col4row

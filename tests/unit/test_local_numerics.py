@@ -41,8 +41,19 @@ def test_periodic_pchip_slopes_are_scipys():
         assert np.array_equal(pchip_slopes(x, y, period=period), PchipInterpolator(xp, yp).derivative()(x))
 
 
-@pytest.mark.parametrize("kind", ["normal", "integer ties", "constant", "clustered"])
-def test_linear_assignment_is_scipys(kind):
+def _compiled_search():
+    pytest.importorskip("numba")
+    from flexwing.solvers.kernels import assignment_columns
+
+    return assignment_columns
+
+
+@pytest.mark.parametrize("search", ["python", "compiled"])
+@pytest.mark.parametrize("kind", ["normal", "integer ties", "constant", "clustered", "infinite costs"])
+def test_linear_assignment_is_scipys(kind, search):
+    """The Python search and its compiled twin (flexwing.solvers.kernels.assignment_columns, which
+    mode tracking uses with the compiled kernels) give scipy's assignment, ties included."""
+    columns = _compiled_search() if search == "compiled" else None
     rng = np.random.default_rng(2)
     for _ in range(200):
         nr, nc = rng.integers(1, 13, 2)
@@ -52,8 +63,17 @@ def test_linear_assignment_is_scipys(kind):
             C = rng.integers(0, 3, (nr, nc)).astype(float)
         elif kind == "constant":
             C = np.ones((nr, nc))
-        else:
+        elif kind == "clustered":
             C = rng.uniform(0, 1, (nr, nc)) + 10.0 * (rng.uniform(size=(nr, nc)) < 0.3)
+        else:  # forbidden pairs, as many as leave the assignment feasible
+            C = rng.uniform(0, 1, (nr, nc))
+            C[rng.uniform(size=(nr, nc)) < 0.3] = np.inf
+            try:
+                linear_sum_assignment(C)
+            except ValueError:
+                with pytest.raises(ValueError, match="infeasible"):
+                    linear_assignment(C, columns)
+                continue
         r_ref, c_ref = linear_sum_assignment(C)
-        r, c = linear_assignment(C)
+        r, c = linear_assignment(C, columns)
         assert np.array_equal(r, r_ref) and np.array_equal(c, c_ref)

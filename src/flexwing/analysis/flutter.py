@@ -121,7 +121,7 @@ class _Evaluator:
         if entry is None:
             vacuo = Residual(self.case, self.beam, gravity=self.gravity)
             M = vacuo.mass_matrix(state)
-            w2, Phi = natural_modes(vacuo, state, self.n_basis or vacuo.n_dof)
+            w2, Phi = natural_modes(vacuo, state, self.n_basis or vacuo.n_dof, M=M)
             K = vacuo.static_jacobian(state).toarray() if self.case.damping.rayleigh_stiffness else None
             C = structural_damping(self.case, K, M, (w2, Phi), labels=kind_labeller(vacuo, state))
             if self.n_basis:  # modal coordinates: Phi is mass-normalised
@@ -187,10 +187,20 @@ def _match(prev_vals, prev_vecs, eig: Eigen):
     cost = (1.0 - mac) + 0.1 * np.minimum(dist, 10.0)
     # an oscillatory branch continues as an oscillatory eigenvalue, a real one as a real one
     cost = cost + 10.0 * (_oscillatory(prev_vals)[:, None] != _oscillatory(eig.values)[None, :])
-    r, c = linear_assignment(cost)
+    r, c = _assignment(cost)
     out = np.empty(len(prev_vals), int)
     out[r] = c
     return out
+
+
+def _assignment(cost):
+    """:func:`flexwing.numerics.linear_assignment`, its search compiled when the compiled kernels
+    are in use (:func:`flexwing.solvers.kernels.assignment_columns`: the same steps, the same
+    assignment)."""
+    from flexwing import compiled
+
+    k = compiled.kernels("solvers")
+    return linear_assignment(cost, None if k is None else k.assignment_columns)
 
 
 def _oscillatory(vals):

@@ -12,6 +12,9 @@ would otherwise keep the others waiting.
 - :func:`geev` is ``scipy.linalg.eig(a)`` (right eigenvectors) to the last bit
   (:func:`flexwing.solvers.eigen.state_space_eigen`).
 
+And the search of the mode tracking's assignment (:func:`assignment_columns`, the loop of
+:func:`flexwing.numerics.linear_assignment` compiled), which the calling thread runs after them.
+
 Each is the same routine with the same arguments: the same layouts, and the workspace scipy asks
 LAPACK for, which chooses the blocked algorithm.  The tests compare them with scipy's.
 """
@@ -109,3 +112,82 @@ def complex_vectors(w_imag, vr):
                 v[i, j] = complex(v[i, j].real, vr[i, j + 1])
                 v[i, j + 1] = np.conj(v[i, j])
     return v
+
+
+@jit
+def assignment_columns(cost):
+    """(column of each row, feasible) of the minimum-cost assignment of the rows of ``cost``
+    (rows <= columns): :func:`flexwing.numerics.linear_assignment`'s search step for step (the same
+    sums in the same order, the same visiting order and tie-breaking), so the same assignment.  Mode
+    tracking calls it once per speed; in Python it is a loop over small arrays."""
+    nr, nc = cost.shape
+    u = np.zeros(nr)
+    v = np.zeros(nc)
+    path = np.full(nc, -1, np.int64)
+    col4row = np.full(nr, -1, np.int64)
+    row4col = np.full(nc, -1, np.int64)
+    shortest = np.empty(nc)
+    SR = np.zeros(nr, np.bool_)
+    SC = np.zeros(nc, np.bool_)
+    remaining = np.empty(nc, np.int64)
+    for cur in range(nr):
+        shortest[:] = np.inf
+        SR[:] = False
+        SC[:] = False
+        n_rem = nc
+        for k in range(nc):
+            remaining[k] = nc - 1 - k
+        min_val = 0.0
+        i = cur
+        sink = -1
+        while sink == -1:
+            SR[i] = True
+            lowest = np.inf
+            for k in range(n_rem):
+                j = remaining[k]
+                r = min_val + cost[i, j] - u[i] - v[j]
+                if r < shortest[j]:
+                    path[j] = i
+                    shortest[j] = r
+                if shortest[j] < lowest:
+                    lowest = shortest[j]
+            if lowest == np.inf:
+                return col4row, False
+            # the first minimum, or the last minimum whose column is still unassigned
+            first = -1
+            index = -1
+            for k in range(n_rem):
+                if shortest[remaining[k]] == lowest:
+                    if first == -1:
+                        first = k
+                    if row4col[remaining[k]] == -1:
+                        index = k
+            if index == -1:
+                index = first
+            min_val = lowest
+            j = remaining[index]
+            if row4col[j] == -1:
+                sink = j
+            else:
+                i = row4col[j]
+            SC[j] = True
+            remaining[index] = remaining[n_rem - 1]
+            n_rem -= 1
+        # dual update and augmentation
+        u[cur] += min_val
+        for k in range(nr):
+            if SR[k] and k != cur:
+                u[k] += min_val - shortest[col4row[k]]
+        for k in range(nc):
+            if SC[k]:
+                v[k] -= min_val - shortest[k]
+        j = sink
+        while True:
+            i = path[j]
+            row4col[j] = i
+            nxt = col4row[i]
+            col4row[i] = j
+            j = nxt
+            if i == cur:
+                break
+    return col4row, True

@@ -118,7 +118,7 @@ def gust_input(residual: Residual, state: BeamState, lin: LinearSystem) -> np.nd
     return np.concatenate((np.zeros((nf, n_e)), F_q, F_X), axis=0)
 
 
-def chart_matrices(residual: Residual, state: BeamState, *, load_factor: float = 1.0):
+def chart_matrices(residual: Residual, state: BeamState, *, load_factor: float = 1.0, M: np.ndarray | None = None):
     """(K_y, M_y, T): stiffness and mass of the structure at rest about ``state`` in the strain
     chart y of :mod:`flexwing.system.dynamics` (element strains and rotations), and T = dq/dy.
 
@@ -126,7 +126,8 @@ def chart_matrices(residual: Residual, state: BeamState, *, load_factor: float =
     of their own, so K_y holds its huge springs on their own rows; K T is taken as directional
     derivatives of the residual along the columns of T (complex step through the chart), never
     from the assembled K, whose rounding in the stiff entries (1e-16 of 1e6 times the bending
-    stiffness) would otherwise swamp the lowest eigenvalues.  At an equilibrium K_y = T^T K T."""
+    stiffness) would otherwise swamp the lowest eigenvalues.  At an equilibrium K_y = T^T K T.
+    ``M``: ``residual.mass_matrix(state)``, if the caller has it already."""
     from flexwing.numerics import H
     from flexwing.solvers.integrator import StepState
     from flexwing.system.dynamics import Dynamics
@@ -140,19 +141,20 @@ def chart_matrices(residual: Residual, state: BeamState, *, load_factor: float =
     moved, dq = dyn.configuration(s, y0 + 1j * H * np.eye(n), 0.0, chart=True)
     T = (dq.imag / H).T
     KT = residual.perturbed_rows(moved, load_factor).T
-    M = residual.mass_matrix(state)
+    M = residual.mass_matrix(state) if M is None else M
     return T.T @ KT, T.T @ M @ T, T
 
 
 def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: float = 1.0,
-                  symmetric: bool | None = True):
+                  symmetric: bool | None = True, M: np.ndarray | None = None):
     """The ``n`` lowest in vacuo modes (omega^2, Phi (n_dof, n) on the unknowns, unit modal mass) of
     the structure of ``residual`` (without air) about ``state``: the one structural eigen solver
     (:func:`flexwing.solvers.eigen.structural_modes`) on the matrices of the strain chart
-    (:func:`chart_matrices`), so that the lowest frequencies and shapes are found to round-off."""
+    (:func:`chart_matrices`), so that the lowest frequencies and shapes are found to round-off.
+    ``M``: ``residual.mass_matrix(state)``, if the caller has it already."""
     from flexwing.solvers.eigen import structural_modes
 
-    K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor)
+    K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor, M=M)
     # unknowns without mass (nodes whose mass is all elsewhere) have no mode of their own
     n = min(n, residual.n_dof - _massless_unknowns(residual, state))
     if _unloaded_free(residual, load_factor):
