@@ -45,9 +45,10 @@ ANALYSIS_THREADS = "FLEXWING_THREADS"
 
 def analysis_threads() -> int:
     """How many threads a flutter sweep spreads its speeds over: ``FLEXWING_THREADS`` if set, else
-    the cores this process may run on, at most two.  The eigen solves release the interpreter's lock
-    and the rest of a speed's work mostly does not, so a third thread gains nothing measurable.
-    A sweep's worker processes are started with one (each is one core's worth of work)."""
+    the cores this process may run on, at most two (the count it is measured with; a machine with
+    more cores may gain from more, set here).  The eigen solves and the compiled kernels release the
+    interpreter's lock; the rest of a speed's work, about a quarter of it, holds it.  A sweep's
+    worker processes are started with one (each is one core's worth of work)."""
     import os
 
     value = os.environ.get(ANALYSIS_THREADS)
