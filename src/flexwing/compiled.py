@@ -154,6 +154,12 @@ def enabled() -> bool:
     return _enabled
 
 
+def in_use() -> bool:
+    """Whether the compiled kernels are in use now (as :func:`kernels` decides, without counting it
+    as a use for :func:`provenance`)."""
+    return _enabled if _enabled is not None else enabled()
+
+
 def set_compiled(flag: bool | None) -> None:
     """Use the compiled kernels (True), the numpy reference (False), or the default (None)."""
     global _enabled

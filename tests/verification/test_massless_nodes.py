@@ -88,3 +88,22 @@ def test_time_marching_starts_and_rings_at_the_frequency():
     assert h.converged, h.message
     _, omega = dominant_mode(h.t, h.tip_displacement[:, 2])
     assert omega / (2 * math.pi) == pytest.approx(EXACT_HZ["flap"], rel=0.01)
+
+
+def test_massless_unknowns_from_the_mass_matrix_agree_with_the_nodal_blocks():
+    """The count of unknowns without mass is the same taken from the assembled mass matrix (as the
+    flutter sweep's modes have it) as from the nodal blocks, and so are the modes: the 19 inner
+    nodes of the massless beam, none of the Tang & Dowell wing's."""
+    from flexwing.io.case_file import load_case
+    from flexwing.structure.beam import BeamState
+    from flexwing.structure.mesh import build_beam
+    from flexwing.system.linear import _massless_unknowns, natural_modes
+
+    for case, massless in ((tip_mass_beam(), 19 * 6), (load_case("tang_dowell_store"), 0)):
+        r = Residual(case, build_beam(case))
+        state = BeamState.reference(r.beam)
+        Mm = r.mass_matrix(state)
+        assert _massless_unknowns(r, state, Mm) == _massless_unknowns(r, state) == massless
+        w_a, v_a = natural_modes(r, state, 12, M=Mm)
+        w_b, v_b = natural_modes(r, state, 12)
+        assert np.array_equal(w_a, w_b) and np.array_equal(v_a, v_b)

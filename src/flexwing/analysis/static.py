@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from flexwing.model import Case, Solver
 from flexwing.results import StaticResult
+from flexwing.results.static import StripQuantities
 from flexwing.solvers.newton import Problem, solve_with_load_stepping
 from flexwing.system.residual import Residual
 
@@ -67,14 +68,28 @@ def solve_static(
             state, rep = solve_with_load_stepping(problem, system.reference_state(), options)
     else:
         state, rep = solve_with_load_stepping(problem, system.reference_state(), options)
-    strips = None
-    if system.strips is not None:
-        strips = system.strips.quantities(system.aero_state(state))
+    strips = None if system.strips is None else _strip_quantities(system, state)
     return StaticResult(
         case=case, beam=system.beam, state=state, speed=U, converged=rep.converged,
         iterations=rep.iterations, residual_norm=rep.residual_norm, load_level=rep.load_level,
         message=rep.message, linear_structure=linear_structure, strips=strips,
     )
+
+
+def _strip_quantities(system: Residual, state) -> StripQuantities:
+    """The strips' quantities at the equilibrium ``state``, computed when first read (a path's or a
+    sweep's equilibria are many, their strips seldom read), by the kernels in use now."""
+    from flexwing import compiled
+
+    now = compiled.in_use()
+
+    def compute():
+        if compiled.in_use() == now:
+            return system.strips.quantities(system.aero_state(state))
+        with compiled.use_compiled(now):
+            return system.strips.quantities(system.aero_state(state))
+
+    return StripQuantities(compute)
 
 
 def _same_structure(a: Case, b: Case) -> bool:

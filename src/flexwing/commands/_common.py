@@ -19,6 +19,7 @@ import math
 import os
 import sys
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -306,8 +307,9 @@ def check_figure_path(path, key: str = "--plot", suffixes=FIGURE_SUFFIXES) -> Pa
 
 
 def jsonable(obj):
-    """Numbers, arrays and containers to plain JSON types; NaN and Inf become null."""
-    if isinstance(obj, dict):
+    """Numbers, arrays and containers (a mapping, such as an equilibrium's strips, as a dict) to plain
+    JSON types; NaN and Inf become null."""
+    if isinstance(obj, Mapping):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [jsonable(v) for v in obj]

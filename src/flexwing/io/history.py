@@ -26,6 +26,7 @@ import io
 import json
 import re
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,7 @@ def read_npz(path) -> dict[str, np.ndarray]:
 
 def _plain(obj):
     """Arrays and numpy scalars to JSON types; NaN and Inf to null."""
-    if isinstance(obj, dict):
+    if isinstance(obj, Mapping):  # a dict, or an equilibrium's strips
         return {str(k): _plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple, np.ndarray)):
         return [_plain(v) for v in (obj.tolist() if isinstance(obj, np.ndarray) else obj)]

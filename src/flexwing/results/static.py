@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -25,7 +26,7 @@ class StaticResult:
     load_level: float
     message: str = ""
     linear_structure: bool = False
-    strips: Optional[dict] = None  # aerodynamic strip quantities at the equilibrium, if any
+    strips: Optional[Mapping] = None  # aerodynamic strip quantities at the equilibrium, if any
 
     @property
     def positions(self) -> np.ndarray:
@@ -74,6 +75,40 @@ class StaticResult:
     @property
     def members(self) -> tuple["MemberShape", ...]:
         return tuple(self.member(m.name) for m in self.beam.members)
+
+
+class StripQuantities(Mapping):
+    """The strip quantities of an equilibrium (a read-only dict: name -> array per strip), computed
+    when first read: a path or a flutter sweep solves many equilibria whose strips are never looked
+    at.  ``compute`` is called once and returns the dict; a copy (``pickle``, ``copy``) is the plain
+    dict."""
+
+    __slots__ = ("_compute", "_values")
+
+    def __init__(self, compute: Callable[[], dict]):
+        self._compute = compute
+        self._values = None
+
+    def _get(self) -> dict:
+        if self._values is None:
+            self._values = self._compute()
+            self._compute = None  # (the residual it holds is no longer needed)
+        return self._values
+
+    def __getitem__(self, key):
+        return self._get()[key]
+
+    def __iter__(self):
+        return iter(self._get())
+
+    def __len__(self):
+        return len(self._get())
+
+    def __repr__(self):
+        return repr(self._get())
+
+    def __reduce__(self):
+        return dict, (dict(self._get()),)
 
 
 @dataclass(frozen=True, eq=False)

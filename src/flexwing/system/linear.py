@@ -156,7 +156,7 @@ def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: 
 
     K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor, M=M)
     # unknowns without mass (nodes whose mass is all elsewhere) have no mode of their own
-    n = min(n, residual.n_dof - _massless_unknowns(residual, state))
+    n = min(n, residual.n_dof - _massless_unknowns(residual, state, M))
     if _unloaded_free(residual, load_factor):
         w2, V = _free_modes(residual, state, K_y, M_y, n, symmetric)
     else:
@@ -164,10 +164,13 @@ def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: 
     return w2, T @ V
 
 
-def _massless_unknowns(residual: Residual, state: BeamState) -> int:
-    """How many unknowns carry no mass: the zero rows of the mass matrix on the unknowns (without
-    hinges those of the free nodes' 6 x 6 blocks, without assembling the matrix)."""
+def _massless_unknowns(residual: Residual, state: BeamState, M: np.ndarray | None = None) -> int:
+    """How many unknowns carry no mass: the zero rows of the mass matrix on the unknowns (``M``, if
+    the caller has it; else, without hinges, those of the free nodes' 6 x 6 blocks, without
+    assembling the matrix)."""
     topo = residual.topology
+    if M is not None:
+        return int(np.sum(~np.any(M != 0.0, axis=1)))
     if topo.hinges or residual.beam.consistent is not None:
         return int(np.sum(~np.any(residual.mass_matrix(state) != 0.0, axis=1)))
     blocks = mass_matrix_blocks(residual.beam, state)[topo.free]

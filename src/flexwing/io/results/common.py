@@ -11,6 +11,7 @@ import csv
 import io
 import math
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -178,7 +179,7 @@ def _equilibrium(case, beam, state, speed):
 
 def _jsonable(obj):
     """Numbers, arrays and containers as plain JSON types; NaN and Inf become null."""
-    if isinstance(obj, dict):
+    if isinstance(obj, Mapping):  # a dict, or an equilibrium's strips
         return {str(k): _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [_jsonable(v) for v in obj]
