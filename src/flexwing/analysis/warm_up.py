@@ -30,12 +30,12 @@ def warm_up() -> None:
             case = set_case_value(load_case(name), "wing.elements", elements)
             U = 20.0 if name != "goland" else 100.0
             solve_static(case, speed=0.0)  # the structure's fused tangent at rest
-            solve_static(case, speed=U)
+            dict(solve_static(case, speed=U).strips)  # its strips read, as the static command prints them
             flutter_sweep(case, np.array([U, 1.1 * U]), approach="nonlinear")
             simulate(case, speed=U, t_end=0.003, dt=1e-3, perturbation="tip-velocity=0.1")
         # a tabulated polar in a steady strip model and in Wagner's, and the lifting line
         pazy = load_case("pazy")
-        solve_static(pazy, speed=30.0)
+        dict(solve_static(pazy, speed=30.0).strips)
         flutter_sweep(pazy, np.array([30.0, 33.0]), approach="nonlinear")
     marker = compiled._marker()
     marker.parent.mkdir(parents=True, exist_ok=True)
