@@ -11,6 +11,7 @@ from typing import Callable, Iterator, Optional
 from flexwing.errors import InputError
 from flexwing.model import Case
 from flexwing.studies.sweep.grid import Grid, PointRecord, evaluate_point
+from flexwing.threads import ANALYSIS_THREADS
 
 
 def local_cores() -> int:
@@ -65,7 +66,7 @@ def _one_blas_thread():
 # matrices in two processes on two cores is several times slower, not faster.  The analyses'
 # own threads (a flutter sweep's speeds, ``FLEXWING_THREADS``) are kept to one as well.
 SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                   "FLEXWING_THREADS": "1"}
+                   ANALYSIS_THREADS: "1"}
 
 
 class _SingleThreadedProcess(SpawnProcess):
