@@ -14,7 +14,9 @@ UM/NAST 41.44 m/s, 31.10 Hz), 44.08 m/s at 30.34 Hz with tip loss; strip theory 
 first flutter is a flap-dominated mode at 74.5 m/s, 10.4 Hz (the issue's 75 m/s, 10 Hz).  The static
 tip displacement is within 10 % of the test at 20 and 50 m/s but up to 20 % (lifting line) and 12 %
 (tip loss) above it at 30-45 m/s, where UM/NAST's two models are 9-16 % above it too (see
-docs/three-dimensional-aerodynamics.md for the numbers and what may cause the gap).  Without air
+docs/three-dimensional-aerodynamics.md for the numbers and what may cause the gap); a second, raw
+record of the same test differs from the digitised one by 4-8 % there, and the lifting line is
+within 12 % of it from 40 m/s on.  Without air
 (the wind-off static tests) the beam is UM/NAST's to 0.1 % in bending and torsion up to 46 % of the
 span, within 1 % of the test in bending up to 16 % of the span and 4-8 % stiffer beyond; the wing
 twists 11-20 % less than both beams.
@@ -138,6 +140,33 @@ def test_static_tip_displacement_at_5_deg(paths):
 def test_static_tip_displacement_within_10_percent_over_20_to_50(paths):
     for U, got in zip(SPEEDS, paths["lifting-line"]):
         assert got == pytest.approx(P.STATIC_5DEG[U][0], rel=0.10), U
+
+
+#: A second record of the 5 deg static test, raw: AeroBeams.jl (luizpancini/AeroBeams.jl, commit
+#: f8f3d69), test/referenceData/Pazy/tip_u3Vsq_rootPitch5_ExpTest1.txt, "test 1", the tunnel's dynamic
+#: pressure q (Pa) raised in steps against the tip displacement (m).  Each plateau: the points within
+#: 1.2 % of its q, the mean, least and largest displacement in % of the semispan (0.5498 m).
+RAW_TEST_1 = {553.0: (8.63, 8.44, 8.76), 970.0: (17.27, 16.67, 18.41), 1500.0: (29.52, 27.92, 32.19),
+              1805.0: (38.95, 38.19, 39.99)}
+
+
+def test_against_the_raw_record_of_test_1_at_the_same_dynamic_pressure():
+    """docs/three-dimensional-aerodynamics.md: the raw record and the digitised points of the same test
+    differ by 4-8 % at 30-50 m/s and 20 % at 54 m/s; against the raw one, at its dynamic pressures,
+    the lifting line is within 12 % from 970 Pa on (measured +11.1, +3.1, -5.8 %) and the tip loss
+    within 8 % at 970 and 1500 Pa (+3.6, -6.5 %); at 553 Pa (30 m/s) both lie more than 10 % above
+    it (+21.8, +14.6 %), as above the digitised points.  The tolerances are the measured margins
+    rounded up by 1 %: of the order of the plateaus' own spread (up to +-7 % at 1500 Pa)."""
+    speeds = [float(np.sqrt(2.0 * q / 1.225)) for q in RAW_TEST_1]  # the sources' density
+    raw = [mean for mean, _, _ in RAW_TEST_1.values()]
+    ll = P.static_path("lifting-line", speeds)
+    tl = P.static_path("tip-loss", speeds)
+    assert ll[0] > 1.10 * raw[0] and tl[0] > 1.10 * raw[0]
+    for got, ref in zip(ll[1:], raw[1:]):
+        assert got == pytest.approx(ref, rel=0.12)
+    for got, ref in zip(tl[1:3], raw[1:3]):
+        assert got == pytest.approx(ref, rel=0.08)
+    assert tl[3] < 0.90 * raw[3]  # beyond the hump's offset the tip loss falls 16 % short
 
 
 def test_lifting_line_matches_um_nast_without_weight():
