@@ -136,3 +136,114 @@ def test_run_section_api():
                    PitchSeries((0.0, 10.0, 20.0), (0.0, 5.0, 0.0))):
         r = run_section("naca6315", motion, model="quasi-steady")
         assert not r.periodic and r.last_cycle() is r and np.all(np.isfinite(r.cl))
+
+
+# ---- input checks: each refused with exit code 2, the argument and the value named, no traceback ----
+
+
+@pytest.fixture
+def no_run(monkeypatch):
+    """A refused command line must stop before the section is run."""
+    import flexwing.analysis.section as section
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("run_section started although the command line is invalid")
+
+    monkeypatch.setattr(section, "run_section", refuse)
+
+
+def refused(capsys, *argv):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and "Traceback" not in err and 'File "' not in err, (argv, err)
+    return err
+
+
+def test_cycles_times_steps_per_cycle_is_capped(capsys, no_run):
+    err = refused(capsys, "section", "naca0012", "--cycles", "1000", "--steps-per-cycle", "100000")
+    assert "--cycles 1000" in err and "--steps-per-cycle 100000" in err and "100,000,000" in err, err
+    assert "10,000,000" in err, err
+
+
+def test_a_pitch_series_beyond_180_deg_names_file_row_time_and_value(capsys, tmp_path, no_run):
+    path = tmp_path / "s4.csv"
+    path.write_text("t,alpha_deg\n0,0\n1,1\n2,300\n")
+    err = refused(capsys, "section", "naca0012", "--series", str(path))
+    assert f"{path}:4" in err and "alpha_deg = 300" in err and "t = 2 s" in err and "180" in err, err
+    path.write_text("t,alpha_deg\n0,0\n1,-180.5\n")
+    err = refused(capsys, "section", "naca0012", "--series", str(path))
+    assert f"{path}:3" in err and "-180.5" in err, err
+
+
+def test_a_pitch_series_of_one_row_says_it_needs_two(capsys, tmp_path, no_run):
+    path = tmp_path / "s1.csv"
+    path.write_text("t,alpha_deg\n0,0\n")
+    err = refused(capsys, "section", "naca0012", "--series", str(path))
+    assert f"{path}:2" in err and "1 data row" in err and "at least two rows" in err, err
+
+
+def test_pitch_series_api_checks_the_angles_and_the_count():
+    from flexwing.errors import InputError
+
+    with pytest.raises(InputError, match=r"alpha_deg = 233 at t = 1 s"):
+        PitchSeries((0.0, 1.0), (0.0, 233.0))
+    with pytest.raises(InputError, match="at least two times, got 1"):
+        PitchSeries((0.0,), (0.0,))
+    PitchSeries((0.0, 1.0), (-180.0, 180.0))  # the ends of the range are allowed
+
+
+@pytest.mark.parametrize("argv,option,value,allowed", [
+    (["--cycles", "1", "--dt", "0.1"], "--dt", "given 0.1", "--series"),
+    (["--step", "--steps-per-cycle", "100"], "--steps-per-cycle", "given 100", "harmonic"),
+    (["--step", "--cycles", "6"], "--cycles", "given 6", "harmonic"),  # its default value, given: refused too
+    (["--tw", "3"], "--tw", "given 3", "--mexican-hat"),
+    (["--t0", "5"], "--t0", "given 5", "--ramp"),
+    (["--t-end", "5"], "--t-end", "given 5", "--step"),
+    (["--step", "--duration", "3"], "--duration", "given 3", "--ramp"),
+    (["--mexican-hat", "--k", "0.2"], "--k", "given 0.2", "harmonic"),
+    (["--ramp", "--tw", "3"], "--tw", "given 3", "--mexican-hat"),
+    (["--series", "{series}", "--mean-deg", "2"], "--mean-deg", "given 2", "--ramp"),
+    (["--series", "{series}", "--t-end", "9"], "--t-end", "given 9", "--ramp"),
+    (["--series", "{series}", "--steps-per-cycle", "90"], "--steps-per-cycle", "given 90", "harmonic"),
+])
+def test_an_option_the_motion_does_not_read_is_refused(capsys, tmp_path, no_run, argv, option, value, allowed):
+    series = tmp_path / "pitch.csv"
+    series.write_text("t,alpha_deg\n0,0\n1,1\n2,0\n")
+    argv = [a.replace("{series}", str(series)) for a in argv]
+    err = refused(capsys, "section", "naca0012", *argv)
+    assert f"error: {option}:" in err and value in err and allowed in err and "applies only to" in err, err
+
+
+def test_the_options_each_motion_reads_are_accepted(capsys, tmp_path):
+    series = tmp_path / "pitch.csv"
+    series.write_text("t,alpha_deg\n0,0\n1,1\n2,0\n")
+    for argv in (["--k", "0.2", "--cycles", "1", "--steps-per-cycle", "40", "--mean-deg", "1", "--amplitude-deg", "2"],
+                 ["--mexican-hat", "--tw", "2", "--t0", "5", "--t-end", "10", "--dt", "0.1", "--mean-deg", "1"],
+                 ["--step", "--t-end", "3", "--dt", "0.1", "--amplitude-deg", "2"],
+                 ["--ramp", "--duration", "1", "--t0", "1", "--t-end", "3", "--dt", "0.1"],
+                 ["--series", str(series), "--dt", "0.1"]):
+        code, out, err = run(capsys, "section", "naca0012", "--model", "quasi-steady", *argv, "--json")
+        assert code == 0, (argv, err)
+
+
+@pytest.mark.parametrize("argv,option,words", [
+    (["--ramp", "--duration", "1", "--t-end", "3", "--t0", "5"], "--t0", ["--t0 5 s", "--t-end 3 s"]),
+    (["--ramp", "--t-end", "3", "--t0", "3"], "--t0", ["--t0 3 s", "--t-end 3 s"]),
+    (["--mexican-hat", "--t0", "60", "--t-end", "50"], "--t0", ["--t0 60 s", "--t-end 50 s"]),
+    (["--mexican-hat", "--t-end", "50"], "--t-end", ["100 s (the default of --t0)", "--t-end 50 s"]),
+    (["--mexican-hat", "--t0", "0"], "--t0", ["--t0 0 s", "0 s"]),
+])
+def test_a_motion_that_starts_after_the_end_of_the_run_is_refused(capsys, no_run, argv, option, words):
+    err = refused(capsys, "section", "naca0012", *argv)
+    assert f"error: {option}:" in err and all(w in err for w in words), err
+
+
+@pytest.mark.parametrize("item,words", [
+    ("tau_p=-1", ["--set tau_p", "must be positive", "got -1"]),
+    ("A1=abc", ["--set A1", "must be a number", "'abc'"]),
+    ("tau_f=nan", ["--set tau_f", "finite", "got nan"]),
+    ("A2=0.9", ["--set A2", "A1 + A2 < 1", "A2 = 0.9"]),
+    ("b1=0", ["--set b1", "must be positive", "got 0"]),
+])
+def test_a_bad_model_constant_names_set_the_key_and_the_value(capsys, no_run, item, words):
+    err = refused(capsys, "section", "naca0012", "--set", item)
+    assert all(w in err for w in words), err

@@ -66,12 +66,13 @@ class IndicialConstants:
         for f in fields(self):
             v = getattr(self, f.name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(f"aero.{f.name}", "must be a finite number", value=v)
+                raise InputError(f"aero.{f.name}", f"must be a finite number, got {v!r}", value=v)
         for name in ("b1", "b2", "tau_p", "tau_f"):
             if getattr(self, name) <= 0.0:
-                raise InputError(f"aero.{name}", "must be positive", value=getattr(self, name))
+                raise InputError(f"aero.{name}", f"must be positive, got {getattr(self, name):g}", value=getattr(self, name))
         if self.A1 < 0.0 or self.A2 < 0.0 or self.A1 + self.A2 >= 1.0:
-            raise InputError("aero.A1", "need A1 >= 0, A2 >= 0 and A1 + A2 < 1", value=(self.A1, self.A2),
+            raise InputError("aero.A1", f"need A1 >= 0, A2 >= 0 and A1 + A2 < 1, got A1 = {self.A1:g}, A2 = {self.A2:g}",
+                             value=(self.A1, self.A2),
                              hint="Jones' values are A1 = 0.165, A2 = 0.335")
 
 
@@ -389,7 +390,7 @@ def make_constants(**constants) -> IndicialConstants:
         try:
             values[k] = float(v)
         except (TypeError, ValueError):
-            raise InputError(f"aero.{k}", "must be a number", value=v) from None
+            raise InputError(f"aero.{k}", f"must be a number, got {v!r}", value=v) from None
     return IndicialConstants(**values)
 
 

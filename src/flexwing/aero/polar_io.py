@@ -128,7 +128,7 @@ def read_columns(path) -> ColumnFile:
             try:
                 v = float(tok)
             except ValueError:
-                raise InputError(f"{where}:{number}", f"column {label}: not a number", value=tok) from None
+                raise InputError(f"{where}:{number}", f"column {label}: not a number, got {tok!r}", value=tok) from None
             if not math.isfinite(v):
                 raise InputError(f"{where}:{number}", f"column {label}: value is {tok}", value=tok,
                                  hint="remove the row or give a finite value")

@@ -171,6 +171,11 @@ class RampPitch:
         return self.evaluate(np.zeros(1) + min(0.0, self.t_start - 1.0), T_u)
 
 
+#: the largest pitch angle of a series, deg (the harmonic and other motions' |mean| + |amplitude|
+#: are held to the same on the command line)
+MAX_SERIES_DEG = 180.0
+
+
 @dataclass(frozen=True)
 class PitchSeries:
     """A pitch time series (t in s, alpha in deg), interpolated by monotone cubic (PCHIP)."""
@@ -183,10 +188,20 @@ class PitchSeries:
 
     def __post_init__(self):
         t = np.asarray(self.t, dtype=float)
-        if t.size < 2 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)):
-            raise InputError(self.source or "series", "times must be finite and increase strictly")
+        key = self.source or "series"
+        if t.size < 2:
+            raise InputError(key, f"a pitch series needs at least two times, got {t.size}", value=t.size)
+        if np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)):
+            raise InputError(key, "times must be finite and increase strictly")
         if len(self.alpha_deg) != t.size:
-            raise InputError(self.source or "series", "t and alpha_deg differ in length")
+            raise InputError(key, "t and alpha_deg differ in length")
+        alpha = np.asarray(self.alpha_deg, dtype=float)
+        bad = np.nonzero(~(np.abs(alpha) <= MAX_SERIES_DEG))[0]
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(key, f"alpha_deg = {alpha[i]:g} at t = {t[i]:g} s (value {i + 1}): the pitch angle "
+                             f"must be finite, between -{MAX_SERIES_DEG:g} and {MAX_SERIES_DEG:g} deg",
+                             value=alpha[i])
 
     @classmethod
     def from_csv(cls, path) -> "PitchSeries":
@@ -198,11 +213,21 @@ class PitchSeries:
         if tkey is None or akey is None:
             raise InputError(f"{cf.path}:{cf.header_line}", "need columns 't' (s) and 'alpha_deg'",
                              value=", ".join(cf.names))
-        t = cf.columns[tkey]
+        t, alpha = cf.columns[tkey], cf.columns[akey]
+        if t.size < 2:
+            last = cf.lines[-1] if len(cf.lines) else cf.header_line
+            raise InputError(f"{cf.path}:{last}", f"{t.size} data row{'' if t.size == 1 else 's'}: a pitch series "
+                             "needs at least two rows (t, alpha_deg)", value=t.size)
         bad = np.nonzero(np.diff(t) <= 0)[0]
         if bad.size:
             raise InputError(f"{cf.path}:{cf.lines[bad[0] + 1]}", "time must increase strictly", value=t[bad[0] + 1])
-        return cls(tuple(t), tuple(cf.columns[akey]), cf.path)
+        bad = np.nonzero(np.abs(alpha) > MAX_SERIES_DEG)[0]
+        if bad.size:
+            i = int(bad[0])
+            label = cf.labels[cf.names.index(akey)] if cf.labels else akey
+            raise InputError(f"{cf.path}:{cf.lines[i]}", f"{label} = {alpha[i]:g} at t = {t[i]:g} s: the pitch angle "
+                             f"must lie between -{MAX_SERIES_DEG:g} and {MAX_SERIES_DEG:g} deg", value=alpha[i])
+        return cls(tuple(t), tuple(alpha), cf.path)
 
     def _spline(self):
         from scipy.interpolate import PchipInterpolator
