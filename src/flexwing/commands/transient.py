@@ -4,14 +4,16 @@ marching, or the branch of limit cycles by continuation with ``--continuation``)
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 from flexwing.analysis.model_range import warn_if_outside
 from flexwing.commands._common import (
     DURATION, MAX_STEPS, SPEED, SPEED_POSITIVE, TIME_STEP, Bounds, Interval, add_case_argument, add_number, add_range,
     case_heading, load_case_arg, print_json, print_table, span_text,
 )
-from flexwing.commands._output import check_outputs, save_result
-from flexwing.commands._progress import command_progress
+from flexwing.commands._output import check_outputs, note, save_result
+from flexwing.commands._progress import LOG_NAME, command_progress
 from flexwing.errors import ConvergenceError, InputError
 
 GUSTS = ("one-minus-cosine", "sharp-edged", "harmonic")
@@ -50,21 +52,29 @@ def register(sub) -> None:
                    help="a control input added to the trim of a free aircraft (or to the case's deflection): "
                         "NAME=step:AMP_DEG[:START_S], NAME=doublet:AMP_DEG:DURATION_S[:START_S] or "
                         "NAME=table:FILE.csv (time s, deflection deg); repeat for several controls")
-    add_number(p, "--gust-amplitude", bounds=GUST_VELOCITY, default=1.0, help="gust velocity w0 (m/s, up), default 1")
-    add_number(p, "--gust-length", bounds=LENGTH, default=5.0,
-               help="one-minus-cosine gust length, or the harmonic gust's wavelength (m), default 5")
-    add_number(p, "--gust-start", bounds=TIME, default=0.0, help="time (s) the gust front passes x = 0, default 0")
+    add_number(p, "--gust-amplitude", bounds=GUST_VELOCITY, default=None,
+               help="gust velocity w0 (m/s, up), default 1; with --gust")
+    add_number(p, "--gust-length", bounds=LENGTH, default=None,
+               help="one-minus-cosine gust length, or the harmonic gust's wavelength (m), default 5; with --gust "
+                    "one-minus-cosine or harmonic")
+    add_number(p, "--gust-start", bounds=TIME, default=None,
+               help="time (s) the gust front passes x = 0, default 0, before --t-end; with --gust")
     p.add_argument("--pitch", metavar="harmonic|mexican-hat|FILE.csv",
-                   help="prescribed root pitch: harmonic, mexican-hat, or a CSV of (time s, angle deg)")
-    add_number(p, "--pitch-amplitude-deg", bounds=PITCH_DEG, default=4.0,
-               help="root pitch amplitude (deg), default 4; with the case's root angle at most 90 deg")
-    add_number(p, "--pitch-frequency-hz", bounds=Bounds(0.0, 1000.0, low_open=True, unit="Hz"), default=1.0,
-               help="harmonic pitch frequency (Hz), default 1")
-    add_number(p, "--pitch-center", bounds=TIME, default=None, help="Mexican hat centre t0 (s), default t_end/2")
-    add_number(p, "--pitch-width", bounds=DURATION, default=None, help="Mexican hat width tw (s), default t_end/13")
-    add_number(p, "--ramp-to", bounds=SPEED, help="speed ramp: final speed (m/s)")
-    add_number(p, "--ramp-time", bounds=DURATION, help="speed ramp duration (s)")
-    add_number(p, "--ramp-start", bounds=TIME, default=0.0, help="speed ramp start (s), default 0")
+                   help="prescribed root pitch: harmonic, mexican-hat, or a CSV of (time s, angle deg; with the "
+                        "case's root angle at most 90 deg)")
+    add_number(p, "--pitch-amplitude-deg", bounds=PITCH_DEG, default=None,
+               help="root pitch amplitude (deg), default 4; with the case's root angle at most 90 deg; with --pitch "
+                    "harmonic or mexican-hat")
+    add_number(p, "--pitch-frequency-hz", bounds=Bounds(0.0, 1000.0, low_open=True, unit="Hz"), default=None,
+               help="harmonic pitch frequency (Hz), default 1; with --pitch harmonic")
+    add_number(p, "--pitch-center", bounds=TIME, default=None,
+               help="Mexican hat centre t0 (s), default t_end/2; with --pitch mexican-hat")
+    add_number(p, "--pitch-width", bounds=DURATION, default=None,
+               help="Mexican hat width tw (s), default t_end/13; with --pitch mexican-hat")
+    add_number(p, "--ramp-to", bounds=SPEED, help="speed ramp: final speed (m/s); with --ramp-time")
+    add_number(p, "--ramp-time", bounds=DURATION, help="speed ramp duration (s); with --ramp-to")
+    add_number(p, "--ramp-start", bounds=TIME, default=None,
+               help="speed ramp start (s), default 0, before --t-end; with --ramp-to and --ramp-time")
     add_number(p, "--rho-inf", bounds=Bounds(0.0, 1.0), default=None,
                help="numerical dissipation of the generalised-alpha scheme: spectral radius at infinity")
     p.add_argument("--scheme", choices=SCHEMES, default=SCHEMES[0],
@@ -76,7 +86,9 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("--out", help="write the time history into this folder as it goes (resumable); at the end "
                                  "simulate.nc, simulate.csv (channels), simulate.pvd (VTK series)")
-    p.add_argument("--resume", action="store_true", help="finish an interrupted run found in --out")
+    p.add_argument("--resume", action="store_true",
+                   help="finish an interrupted run found in --out (refused if the folder holds something else; "
+                        "a missing or empty folder: a new run, said on stderr)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the tip motion and root loads versus time (.png, .svg, .pdf)")
     p.set_defaults(func=run_simulate)
 
@@ -118,16 +130,20 @@ def register(sub) -> None:
                                  "--continuation the branch as it grows (branch.json, continuation.npz) and "
                                  "lco_branch.nc/.csv/.json")
     q.add_argument("--resume", action="store_true", help="finish an interrupted sweep (or branch) in --out, keeping "
-                                                         "finished runs (orbits)")
+                                                         "finished runs (orbits); refused if the folder holds "
+                                                         "something else; a missing or empty folder: a new sweep "
+                                                         "(branch), said on stderr")
     q.set_defaults(func=run_lco)
 
 
 def parse_perturbations(items, key: str, case):
     """``--perturb`` items as :class:`~flexwing.analysis.excitation.Perturbation`, each finite and
-    within its limit (a displacement or a mode amplitude at most the span)."""
-    from flexwing.analysis.excitation import Perturbation
+    within its limit (a displacement or a mode amplitude at most the span), each kind (each mode)
+    once."""
+    from flexwing.analysis.excitation import Perturbation, PerturbationKind
 
     out = []
+    seen = {}
     span = float(case.length_scale)
     for text in items:
         try:
@@ -138,8 +154,54 @@ def parse_perturbations(items, key: str, case):
         if abs(pert.amplitude) > limit:
             raise InputError(key, f"{text!r}: the amplitude must be at most {limit:g} ({unit}) in magnitude",
                              value=text)
+        mode = pert.kind is PerturbationKind.MODE
+        what = f"mode {pert.mode}" if mode else pert.kind.value
+        ident = (pert.kind, pert.mode if mode else None)
+        if ident in seen:
+            raise InputError(key, f"{what} is given twice: {seen[ident]!r} and {text!r}", value=text,
+                             hint=f"give each {'mode' if mode else 'kind'} once")
+        seen[ident] = text
         out.append(pert)
     return out
+
+
+# ---- --resume: the folder holds what it is to finish ------------------------------------------
+#: the folder of a run of a bifurcation sweep (:func:`flexwing.studies.bifurcation.bifurcation_sweep`)
+_SWEEP_RUN = re.compile(r"^\d{2}_(up|down)_")
+
+
+def _holds_simulate_run(folder: Path) -> bool:
+    return (folder / "run.json").is_file()  # written when a run starts (flexwing.io.history)
+
+
+def _holds_lco_sweep(folder: Path) -> bool:
+    return (folder / "bifurcation.json").is_file() or any(
+        p.is_dir() and _SWEEP_RUN.match(p.name) and (p / "run.json").is_file() for p in folder.iterdir())
+
+
+def _holds_lco_branch(folder: Path) -> bool:
+    return (folder / "continuation.npz").is_file() or (folder / "branch.json").is_file()
+
+
+def _check_resume(args, what: str, holds) -> None:
+    """With ``--resume``: ``--out`` holds an interrupted ``what`` of this command (``holds(folder)``),
+    or nothing (a missing or empty folder: a new ``what``, said on stderr); a folder that holds
+    anything else (another command's result) is refused, before anything is written into it."""
+    if not args.resume:
+        return
+    folder = Path(args.out)
+    if folder.is_dir() and holds(folder):
+        return
+    if folder.exists() and not folder.is_dir():
+        return  # check_outputs says so
+    entries = sorted(p.name for p in folder.iterdir() if not p.name.startswith(".") and p.name != LOG_NAME) \
+        if folder.is_dir() else []
+    if entries:
+        shown = ", ".join(entries[:6]) + (f" and {len(entries) - 6} more" if len(entries) > 6 else "")
+        raise InputError("--resume", f"{args.out!r} holds no interrupted {what} of 'flexwing {args.command}' to "
+                         f"finish, but other files ({shown}), which are not overwritten", value=args.out,
+                         hint="give the folder of the interrupted run, or a new --out folder without --resume")
+    note(args, f"--resume: {args.out!r} holds no interrupted {what}; starting a new {what} there")
 
 
 def _check_steps(args) -> None:
@@ -154,6 +216,67 @@ def _check_steps(args) -> None:
 
 
 # ---- simulate ----------------------------------------------------------------------------------
+#: options of an excitation: (attribute, default, what it belongs to, whether that is given); an
+#: option given without its excitation would be ignored, so it is refused
+EXCITATION_OPTIONS = (
+    ("gust_amplitude", 1.0, "--gust", lambda a: a.gust is not None),
+    ("gust_length", 5.0, "--gust one-minus-cosine or harmonic", lambda a: a.gust in ("one-minus-cosine", "harmonic")),
+    ("gust_start", 0.0, "--gust", lambda a: a.gust is not None),
+    ("pitch_amplitude_deg", 4.0, "--pitch harmonic or mexican-hat", lambda a: a.pitch in PITCH),
+    ("pitch_frequency_hz", 1.0, "--pitch harmonic", lambda a: a.pitch == "harmonic"),
+    ("pitch_center", None, "--pitch mexican-hat", lambda a: a.pitch == "mexican-hat"),
+    ("pitch_width", None, "--pitch mexican-hat", lambda a: a.pitch == "mexican-hat"),
+    ("ramp_start", 0.0, "a speed ramp (--ramp-to and --ramp-time)", lambda a: a.ramp_to is not None),
+)
+
+
+def _excitation_options(args) -> None:
+    """Refuse an excitation's option without its excitation, a ramp with one of its two ends, and
+    an excitation that starts at or after the end of the run; then the options' defaults."""
+    for flag, other in (("--ramp-to", "--ramp-time"), ("--ramp-time", "--ramp-to")):
+        value = getattr(args, flag[2:].replace("-", "_"))
+        if value is not None and getattr(args, other[2:].replace("-", "_")) is None:
+            raise InputError(flag, f"{value:g} is given without {other}: a speed ramp needs both", value=value,
+                             hint=f"add {other}, or leave out {flag}")
+    for key, default, owner, given in EXCITATION_OPTIONS:
+        value = getattr(args, key)
+        if value is None:
+            setattr(args, key, default)
+            continue
+        if given(args):
+            continue
+        if key.startswith("gust"):
+            now = f"--gust is {args.gust}" if args.gust else "no --gust is given"
+            hint = "leave it out" + ("" if args.gust else " or add --gust " + ", ".join(GUSTS[:-1]) + " or "
+                                     + GUSTS[-1])
+        elif key.startswith("pitch"):
+            now = f"--pitch is {args.pitch!r}" if args.pitch else "no --pitch is given"
+            hint = "leave it out" + ("" if args.pitch else f" or add {owner}")
+        else:
+            now, hint = "no --ramp-to and --ramp-time are given", "leave it out or add --ramp-to and --ramp-time"
+        raise InputError(_flag(key), f"{value:g} is an option of {owner} only, and {now}: it would be ignored",
+                         value=value, hint=hint)
+    for key, given in (("gust_start", args.gust is not None), ("ramp_start", args.ramp_to is not None)):
+        if given and getattr(args, key) >= args.t_end:
+            what = "the gust" if key == "gust_start" else "the speed ramp"
+            raise InputError(_flag(key), f"{getattr(args, key):g} s is at or after the end of the run, --t-end "
+                             f"{args.t_end:g} s: {what} would never start", value=getattr(args, key),
+                             hint=f"give a start before {args.t_end:g} s, or a longer --t-end")
+
+
+def _check_pitch_series(pitch, source: str, case) -> None:
+    """The angles of a pitch table, on top of the case's root angle, within 90 deg (as
+    --pitch-amplitude-deg is)."""
+    root = float(case.flight.root_aoa_deg)
+    for t, a in zip(pitch.time, pitch.angle_deg):
+        if abs(a) > PITCH_DEG.high:
+            raise InputError("--pitch", f"{source}: the angle {a:g} deg at t = {t:g} s is outside "
+                             f"{PITCH_DEG.describe()}", value=source)
+        if abs(root + a) > PITCH_DEG.high:
+            raise InputError("--pitch", f"{source}: the angle {a:g} deg at t = {t:g} s on top of the root angle "
+                             f"{root:g} deg is {root + a:g} deg, more than 90 deg in magnitude", value=source)
+
+
 def _excitation(args):
     from flexwing.system.inputs import (
         HarmonicGust, HarmonicPitch, MexicanHatPitch, OneMinusCosineGust, SharpEdgedGust, SpeedRamp, TabulatedPitch,
@@ -176,11 +299,15 @@ def _excitation(args):
         width = args.pitch_width if args.pitch_width is not None else args.t_end / 13.0
         pitch = MexicanHatPitch(args.pitch_amplitude_deg, center, width)
     elif args.pitch:
-        pitch = TabulatedPitch.from_csv(args.pitch)
+        try:
+            pitch = TabulatedPitch.from_csv(args.pitch)
+        except InputError as exc:
+            if exc.key == "--pitch":  # names it already
+                raise InputError("--pitch", exc.message, value=exc.value,
+                                 hint=f"{', '.join(PITCH)} or a CSV file of (time s, angle deg)") from None
+            raise InputError("--pitch", f"{exc}", value=args.pitch, hint=exc.hint) from None
     ramp = None
-    if args.ramp_to is not None or args.ramp_time is not None:
-        if args.ramp_to is None or args.ramp_time is None:
-            raise InputError("--ramp-to", "a speed ramp needs both --ramp-to and --ramp-time")
+    if args.ramp_to is not None:
         ramp = SpeedRamp(args.ramp_to, args.ramp_time, start=args.ramp_start)
     return gusts, pitch, ramp
 
@@ -218,16 +345,19 @@ def run_simulate(args) -> int:
     _check_steps(args)
     if args.resume and not args.out:
         raise InputError("--resume", "needs --out DIR (the folder of the interrupted run)")
-    if (args.ramp_to is None) != (args.ramp_time is None):
-        raise InputError("--ramp-to", "a speed ramp needs both --ramp-to and --ramp-time")
+    _excitation_options(args)
+    _check_resume(args, "run", _holds_simulate_run)
     check_outputs(args)
     case = load_case_arg(args)
     perturbations = parse_perturbations(args.perturb, "--perturb", case)
-    if args.pitch is not None and abs(case.flight.root_aoa_deg) + abs(args.pitch_amplitude_deg) > 90.0:
+    if args.pitch in PITCH and abs(case.flight.root_aoa_deg) + abs(args.pitch_amplitude_deg) > 90.0:
         raise InputError("--pitch-amplitude-deg", f"the root angle {case.flight.root_aoa_deg:g} deg plus the pitch "
                          f"amplitude {args.pitch_amplitude_deg:g} deg is more than 90 deg", value=args.pitch_amplitude_deg)
+    _check_flow(args, case)
     gusts, pitch, ramp = _excitation(args)
-    controls = _controls(args.control, case)
+    if pitch is not None and args.pitch not in PITCH:
+        _check_pitch_series(pitch, args.pitch, case)
+    controls = _controls(args.control, case, args.t_end)
     options = _options(args)
     writer = None
     if args.out:
@@ -270,21 +400,48 @@ def run_simulate(args) -> int:
     return 0
 
 
-def _controls(items, case) -> dict:
-    """``--control`` items as {name: input}, each name a control of the case, once."""
+def _controls(items, case, t_end: float) -> dict:
+    """``--control`` items as {name: input}, each name a control of the case (checked before its
+    input is read), once, and a step or doublet that starts before ``t_end``."""
     from flexwing.system.controls import parse_control
 
     out = {}
     names = case.control_names()
     for item in items:
+        name, sep, _ = item.partition("=")
+        if sep and name.strip() and name.strip() not in names:
+            has = ("the case has " + ", ".join(repr(n) for n in names)) if names else \
+                "the case has no controls (no [[control]] surface)"
+            raise InputError("--control", f"{item!r}: {name.strip()!r} is not a control of the case; {has}",
+                             value=item)
         name, inp = parse_control(item)
-        if name not in names:
-            raise InputError("--control", f"{name!r} is not a control of the case", value=item,
-                             hint="controls: " + (", ".join(names) or "none (the case has no [[control]])"))
         if name in out:
-            raise InputError("--control", f"{name!r} is given twice", value=item)
+            raise InputError("--control", f"{item!r}: {name!r} is given twice", value=item,
+                             hint="give each control once")
+        start = getattr(inp, "start", None)
+        if start is not None and start >= t_end:
+            raise InputError("--control", f"{item!r}: the start {start:g} s is at or after the end of the run, "
+                             f"--t-end {t_end:g} s: the input would never act", value=item,
+                             hint=f"give a start before {t_end:g} s, or a longer --t-end")
         out[name] = inp
     return out
+
+
+def _check_flow(args, case) -> None:
+    """A gust or a speed ramp needs air moving past the wing: a speed and a density > 0."""
+    if args.gust is None and args.ramp_to is None:
+        return
+    speed = case.flight.speed if args.speed is None else args.speed
+    flag = "--gust" if args.gust is not None else "--ramp-to"
+    value = args.gust if args.gust is not None else args.ramp_to
+    if not speed > 0:
+        raise InputError(flag, f"{value}: a gust or a speed ramp needs a speed > 0, and the run's speed is "
+                         f"{speed:g} m/s", value=value,
+                         hint="give a --speed > 0" + ("" if args.speed is not None else
+                                                            f" (the case's flight.speed is {speed:g})"))
+    if not case.flight.density > 0:
+        raise InputError(flag, f"{value}: a gust or a speed ramp needs air, and the case's flight.density is "
+                         f"{case.flight.density:g}", value=value, hint="--set flight.density=1.225")
 
 
 def _print_summary(case, args, hist) -> None:
@@ -348,6 +505,7 @@ def run_lco(args) -> int:
     _check_steps(args)
     if args.resume and not args.out:
         raise InputError("--resume", "needs the folder of the interrupted sweep", hint="add --out DIR")
+    _check_resume(args, "sweep", _holds_lco_sweep)
     check_outputs(args)
     case = load_case_arg(args)
     speeds = args.speeds
@@ -395,14 +553,20 @@ def _save_runs(args, case) -> None:
         return
     from pathlib import Path
 
+    from flexwing.io import vtk as vtk_io
     from flexwing.io.history import load_history
 
+    def written_after(path, summary):
+        return path.exists() and path.stat().st_mtime_ns >= summary.stat().st_mtime_ns
+
     for run in sorted(Path(args.out).iterdir()):
-        summary, nc = run / "summary.json", run / "history.nc"
+        summary, nc, pvd = run / "summary.json", run / "history.nc", run / "history.pvd"
         if not (run.is_dir() and summary.exists()):
             continue
-        if nc.exists() and nc.stat().st_mtime_ns >= summary.stat().st_mtime_ns:
-            continue  # written after the run finished (a resumed sweep keeps its finished runs as they are)
+        # written after the run finished, the VTK series too (its index, history.pvd, comes last): a
+        # resumed sweep keeps its finished runs as they are, and completes one whose files were cut short
+        if written_after(nc, summary) and (not vtk_io.available() or written_after(pvd, summary)):
+            continue
         save_result(args, "history", None, result=load_history(run), case=case, folder=run)
 
 
@@ -442,6 +606,7 @@ def run_lco_continuation(args) -> int:
 
     if args.resume and not args.out:
         raise InputError("--resume", "needs the folder of the interrupted branch", hint="add --out DIR")
+    _check_resume(args, "branch", _holds_lco_branch)
     check_outputs(args)
     speeds, marching = _continuation_inputs(args)
     case = load_case_arg(args)

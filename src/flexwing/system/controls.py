@@ -22,6 +22,9 @@ import numpy as np
 
 from flexwing.errors import InputError
 
+#: the largest control deflection (deg) of an input, either way
+MAX_DEFLECTION_DEG = 45.0
+
 
 @dataclass(frozen=True)
 class StepInput:
@@ -59,50 +62,108 @@ class TableInput:
 
     @staticmethod
     def from_csv(path) -> "TableInput":
+        """The rows of a CSV file: a header line, then time (s) and deflection (deg) on each line,
+        both finite, the deflection within +-45 deg, the times increasing; errors name the file,
+        the line and the value."""
         p = Path(path)
+        if not p.exists():
+            raise InputError("--control", f"the table file {str(p)!r} does not exist", value=str(path),
+                             hint="a CSV file: a header line, then time (s), deflection (deg) on each line")
         try:
             rows = list(csv.reader(p.read_text(encoding="utf-8").splitlines()))
         except OSError as exc:
-            raise InputError("--control", f"cannot read {p}: {exc.strerror or exc}", value=str(path)) from None
+            raise InputError("--control", f"cannot read {str(p)!r}: {exc.strerror or exc}", value=str(path)) from None
+        except UnicodeDecodeError:
+            raise InputError("--control", f"{str(p)!r} is not a text (CSV) file", value=str(path)) from None
+        if rows and len(rows[0]) >= 2 and all(_is_number(c) for c in rows[0][:2]):
+            raise InputError("--control", f"{p}, line 1: the first line must be a header (the names of "
+                             f"the columns), but it holds numbers: {','.join(rows[0])!r}", value=",".join(rows[0]),
+                             hint="add a header line, e.g. time_s,deflection_deg")
         data = []
         for k, row in enumerate(rows[1:], 2):
-            if not row or not "".join(row).strip():
+            cells = [c.strip() for c in row]
+            while cells and not cells[-1]:
+                cells.pop()
+            if not cells:
                 continue
-            try:
-                t, d = float(row[0]), float(row[1])
-            except (ValueError, IndexError):
-                raise InputError("--control", f"{p}, line {k}: expected two numbers, time (s) and deflection (deg)",
-                                 value=",".join(row)) from None
-            if not (math.isfinite(t) and math.isfinite(d)):
-                raise InputError("--control", f"{p}, line {k}: numbers must be finite", value=",".join(row))
+            if len(cells) != 2:
+                raise InputError("--control", f"{p}, line {k}: expected two numbers, time (s) and deflection (deg), "
+                                 f"got {','.join(row)!r}", value=",".join(row))
+            values = []
+            for text, what in zip(cells, ("time (s)", "deflection (deg)")):
+                try:
+                    v = float(text)
+                except ValueError:
+                    raise InputError("--control", f"{p}, line {k}: the {what} {text!r} is not a number",
+                                     value=",".join(row)) from None
+                if not math.isfinite(v):
+                    raise InputError("--control", f"{p}, line {k}: the {what} {text!r} is not a finite number",
+                                     value=",".join(row))
+                values.append(v)
+            t, d = values
+            if abs(d) > MAX_DEFLECTION_DEG:
+                raise InputError("--control", f"{p}, line {k}: the deflection {d:g} deg at t = {t:g} s is outside "
+                                 f"+-{MAX_DEFLECTION_DEG:g} deg", value=",".join(row))
+            if data and t <= data[-1][0]:
+                raise InputError("--control", f"{p}, line {k}: the times must increase, but t = {t:g} s follows "
+                                 f"t = {data[-1][0]:g} s", value=",".join(row))
             data.append((t, d))
         if len(data) < 2:
-            raise InputError("--control", f"{p}: needs at least two rows of time and deflection", value=str(path))
-        ts = [t for t, _ in data]
-        if any(b <= a for a, b in zip(ts, ts[1:])):
-            raise InputError("--control", f"{p}: the times must increase", value=str(path))
-        return TableInput(tuple(ts), tuple(d for _, d in data))
+            raise InputError("--control", f"{p}: needs at least two rows of time and deflection, found {len(data)}",
+                             value=str(path))
+        return TableInput(tuple(t for t, _ in data), tuple(d for _, d in data))
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def parse_control(text: str, key: str = "--control"):
-    """``NAME=KIND:ARGS`` as (name, input)."""
+    """``NAME=KIND:ARGS`` as (name, input).  Every error names ``key``, the item, the value and the
+    rule: the amplitude (deg) finite and within +-45 deg, the start (s) finite and >= 0, a
+    doublet's duration (s) finite and > 0, a table's file as :meth:`TableInput.from_csv` reads it."""
+    forms = "NAME=step:AMP_DEG[:START_S], NAME=doublet:AMP_DEG:DURATION_S[:START_S] or NAME=table:FILE.csv"
     name, sep, spec = text.partition("=")
     if not sep or not name.strip():
-        raise InputError(key, "expected NAME=step:AMP[:START], NAME=doublet:AMP:DURATION[:START] or NAME=table:FILE",
-                         value=text)
+        raise InputError(key, f"cannot read {text!r}: expected {forms}", value=text)
     kind, _, rest = spec.partition(":")
     args = rest.split(":") if rest else []
-    try:
-        if kind == "step" and 1 <= len(args) <= 2:
-            return name.strip(), StepInput(*(float(a) for a in args))
-        if kind == "doublet" and 2 <= len(args) <= 3:
-            return name.strip(), DoubletInput(*(float(a) for a in args))
-        if kind == "table" and rest:
+
+    def number(i: int, what: str, unit: str, rule: str, ok) -> float:
+        try:
+            v = float(args[i])
+        except ValueError:
+            raise InputError(key, f"{text!r}: the {what} {args[i].strip()!r} is not a number", value=text,
+                             hint=f"the {what} ({unit}): {rule}") from None
+        if not (math.isfinite(v) and ok(v)):
+            raise InputError(key, f"{text!r}: the {what} must be {rule}, got {args[i].strip()}", value=text)
+        return v
+
+    amplitude = ("amplitude", "deg", f"a finite number within +-{MAX_DEFLECTION_DEG:g} deg",
+                 lambda v: abs(v) <= MAX_DEFLECTION_DEG)
+    start = ("start", "s", "a finite time >= 0 s", lambda v: v >= 0)
+    if kind == "step" and 1 <= len(args) <= 2:
+        return name.strip(), StepInput(*(number(i, *f) for i, f in enumerate((amplitude, start)[:len(args)])))
+    if kind == "doublet" and 2 <= len(args) <= 3:
+        duration = ("duration", "s", "a finite time > 0 s", lambda v: v > 0)
+        fields = (amplitude, duration, start)[:len(args)]
+        return name.strip(), DoubletInput(*(number(i, *f) for i, f in enumerate(fields)))
+    if kind == "table" and rest:
+        try:
             return name.strip(), TableInput.from_csv(rest)
-    except ValueError:
-        raise InputError(key, "the numbers of a control input must be numbers", value=text) from None
-    raise InputError(key, f"unknown control input {spec!r}", value=text,
-                     hint="step:AMP[:START], doublet:AMP:DURATION[:START] or table:FILE.csv (degrees, seconds)")
+        except InputError as exc:
+            raise InputError(key, f"{text!r}: {exc.message}", value=text, hint=exc.hint) from None
+    usage = {"step": "step:AMP_DEG[:START_S]", "doublet": "doublet:AMP_DEG:DURATION_S[:START_S]",
+             "table": "table:FILE.csv"}
+    if kind in usage:
+        raise InputError(key, f"{text!r}: {kind} takes {usage[kind].partition(':')[2]}, got {rest!r}", value=text,
+                         hint=f"write {name.strip()}={usage[kind]}")
+    raise InputError(key, f"{text!r}: unknown control input {spec!r}", value=text,
+                     hint=forms.replace("NAME=", "") + " (degrees, seconds)")
 
 
 class ControlSchedule:
@@ -115,8 +176,9 @@ class ControlSchedule:
                              hint="controls: " + (", ".join(names) or "none (add [[control]] surfaces)"))
         for n, u in inputs.items():
             for v in (getattr(u, "amplitude_deg", 0.0), *getattr(u, "deflections_deg", ())):
-                if not (math.isfinite(v) and abs(v) <= 45.0):
-                    raise InputError("--control", f"deflection of {n!r} must be within +-45 deg, got {v:g}", value=v)
+                if not (math.isfinite(v) and abs(v) <= MAX_DEFLECTION_DEG):
+                    raise InputError("--control", f"deflection of {n!r} must be within +-{MAX_DEFLECTION_DEG:g} deg, "
+                                     f"got {v:g}", value=v)
         self.names = tuple(names)
         self.inputs = dict(inputs)
 

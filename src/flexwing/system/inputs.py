@@ -21,7 +21,7 @@ from __future__ import annotations
 import csv
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -195,7 +195,9 @@ class TabulatedPitch(RootPitch):
 
     time: tuple[float, ...]
     angle_deg: tuple[float, ...]
-    source: str = ""
+    #: the file it was read from, for messages: not part of what the pitch is (its repr, which a
+    #: run's fingerprint reads, is the same however the file's path is spelled)
+    source: str = field(default="", repr=False, compare=False)
 
     def __post_init__(self):
         t = np.asarray(self.time, float)
