@@ -114,6 +114,19 @@ WRITTEN = [
      "--speeds"),
     (["flutter", "tang_dowell_store", "--speeds", "0:40:100000"], "--speeds"),
     (["static", "tang_dowell_store", "--set", "flight.speed=nan"], "flight.speed"),
+    # a range's count: too many, zero, or one for two different ends; an empty item of a list
+    (["static", "tang_dowell_store", "--speeds", "10:20:100000"], "--speeds"),
+    (["static", "tang_dowell_store", "--speeds", "40:20:0"], "--speeds"),
+    (["static", "tang_dowell_store", "--speeds", "10:20:1"], "--speeds"),
+    (["static", "tang_dowell_store", "--speeds", "1,,2"], "--speeds"),
+    # options the chosen analysis does not read
+    (["gust", "tang_dowell_store", "--speed", "20", "--u0", "10"], "--u0"),
+    (["gust", "tang_dowell_store", "--speed", "20", "--sigma", "5"], "--sigma"),
+    (["gust", "tang_dowell_store", "--speed", "20", "--scale", "100"], "--scale"),
+    (["gust", "tang_dowell_store", "--speed", "20", "--gust-velocity", "3"], "--gust-velocity"),
+    (["gust", "tang_dowell_store", "--speed", "20", "--cs25-profile"], "--cs25-profile"),
+    (["sweep", "tang_dowell_store", "--vary", "store.0.eta=0.5,1", "--analysis", "flutter", "--u0", "10",
+      "--speeds", "30:40:2"], "--u0"),
 ]
 PLOTTING = ["static", "modes", "flutter", "polar", "section", "simulate", "lco", "gust"]
 for _c in PLOTTING:
@@ -121,6 +134,9 @@ for _c in PLOTTING:
     WRITTEN.append(([*BASE[_c], "--plot", "{file}/figure.png"], "--plot"))
 for _c in PLOTTING + ["sweep", "reproduce"]:
     WRITTEN.append(([*BASE.get(_c, ["reproduce"]), "--out", "{file}/out"], "--out"))
+    WRITTEN.append(([*BASE.get(_c, ["reproduce"]), "--out", ""], "--out"))  # not "here", silently
+for _c in PLOTTING:
+    WRITTEN.append(([*BASE[_c], "--plot", ""], "--plot"))
 
 
 def test_the_corpus_covers_every_command_and_numeric_argument():

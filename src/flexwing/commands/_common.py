@@ -168,25 +168,32 @@ def parse_range(text: str, key: str, *, minimum: float | None = None, bounds: Bo
     if bounds is None:
         bounds = Bounds(minimum)
     hint = "write start:stop:count (both ends included) or a comma list, e.g. 0:40:41"
+    parts = text.split(":") if ":" in text else None
+    vals = None
     try:
-        parts = text.split(":") if ":" in text else None
         if parts is not None and interval and len(parts) == 2:
             vals = np.array([float(parts[0]), float(parts[1])]).view(Interval)
         elif parts is not None:
             if len(parts) != 3:
                 raise ValueError
             a, b, n = float(parts[0]), float(parts[1]), float(parts[2])
-            if not (math.isfinite(n) and n == int(n)) or n < 1 or (n == 1 and a != b):
-                raise ValueError
-            if n > max_count:
-                raise InputError(key, f"{int(n)} values is too many (at most {max_count})", value=text)
-            vals = np.linspace(a, b, int(n)) if math.isfinite(a) and math.isfinite(b) else np.array([a, b])
         else:
-            vals = np.array([float(v) for v in text.split(",") if v.strip()])
-            if vals.size == 0:
-                raise ValueError
+            items = text.split(",")
+            if any(not v.strip() for v in items):
+                raise ValueError  # an empty item ("1,,2", "1,"): a value left out
+            vals = np.array([float(v) for v in items])
     except ValueError:
         raise InputError(key, f"cannot read the range {text!r}", value=text, hint=hint) from None
+    if vals is None:  # start:stop:count
+        if not (math.isfinite(n) and n == int(n)) or n < 1:
+            raise InputError(key, f"the count of {text!r} must be a whole number >= 1, got {parts[2].strip()}",
+                             value=text, hint=hint)
+        if n == 1 and a != b:
+            raise InputError(key, f"a count of 1 needs start = stop, got {text!r}", value=text,
+                             hint=f"a count of at least 2 goes from {parts[0]} to {parts[1]}")
+        if n > max_count:
+            raise InputError(key, f"{int(n)} values is too many (at most {max_count})", value=text)
+        vals = np.linspace(a, b, int(n)) if math.isfinite(a) and math.isfinite(b) else np.array([a, b])
     if vals.size > max_count:
         raise InputError(key, f"{vals.size} values is too many (at most {max_count})", value=text)
     if not np.all(np.isfinite(vals)):
@@ -286,6 +293,9 @@ def check_out_dir(path, key: str = "--out") -> Path | None:
     """The folder of ``--out``: created if needed and checked to be writable, before any work."""
     if path is None:
         return None
+    if not str(path).strip():
+        raise InputError(key, "an empty folder name", value=str(path),
+                         hint="give a folder, e.g. --out results (. for the current one)")
     folder = Path(path)
     _probe_folder(folder, key, str(path), create=True)
     return folder
@@ -295,6 +305,8 @@ def check_figure_path(path, key: str = "--plot", suffixes=FIGURE_SUFFIXES) -> Pa
     """The image file of ``--plot``: a known format, in a folder that exists and can be written."""
     if path is None:
         return None
+    if not str(path).strip():
+        raise InputError(key, "an empty file name", value=str(path), hint="give a file, e.g. figure.png")
     p = Path(path)
     if p.suffix.lower() not in suffixes:
         raise InputError(key, f"cannot write a figure as {p.suffix or 'a file without a suffix'!s}", value=str(path),

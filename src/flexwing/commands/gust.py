@@ -27,17 +27,18 @@ def register(sub) -> None:
                    help="aerodynamic model (default: the case's [aero] model)")
     p.add_argument("--turbulence", choices=["von-karman", "dryden"],
                    help="continuous turbulence spectrum: rms responses, A-bar and N0")
-    add_number(p, "--sigma", bounds=Bounds(0.0, 50.0, low_open=True, unit="m/s"), default=1.0,
-               help="rms vertical gust velocity (m/s), default 1")
-    add_number(p, "--scale", bounds=Bounds(0.0, 1e5, low_open=True, unit="m"), default=762.0,
-               help="turbulence scale length L (m), default 762")
+    add_number(p, "--sigma", bounds=Bounds(0.0, 50.0, low_open=True, unit="m/s"), default=None,
+               help="with --turbulence: rms vertical gust velocity (m/s), default 1")
+    add_number(p, "--scale", bounds=Bounds(0.0, 1e5, low_open=True, unit="m"), default=None,
+               help="with --turbulence: turbulence scale length L (m), default 762")
     add_range(p, "--tuned-gust", metavar="H0:H1:N", bounds=Bounds(0.0, 1e4, low_open=True, unit="m"), max_count=500,
               help="one-minus-cosine gusts of gradients H (m, half the gust length) instead of the "
                    "frequency response: peak responses and the critical gradient (CS-25.341(a) search)")
-    add_number(p, "--gust-velocity", bounds=Bounds(-50.0, 50.0, unit="m/s"), default=1.0,
-               help="one-minus-cosine gust velocity w0 (m/s), default 1; with --cs25-profile the reference "
-                    "velocity, scaled by (H / 106.68 m)^(1/6)")
-    p.add_argument("--cs25-profile", action="store_true", help="scale the gust velocity with its gradient as CS-25")
+    add_number(p, "--gust-velocity", bounds=Bounds(-50.0, 50.0, unit="m/s"), default=None,
+               help="with --tuned-gust: one-minus-cosine gust velocity w0 (m/s), default 1; with --cs25-profile "
+                    "the reference velocity, scaled by (H / 106.68 m)^(1/6)")
+    p.add_argument("--cs25-profile", action="store_true",
+                   help="with --tuned-gust: scale the gust velocity with its gradient as CS-25")
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the result files (gust.nc, gust.csv, gust.json, gust.case.toml; "
                                  "tuned_gust.* with --tuned-gust) into this folder")
@@ -77,11 +78,25 @@ def tuned_document(res) -> dict:
                            "outputs": outputs}}
 
 
+def _options_that_apply(args) -> None:
+    """Refuse an option given that the chosen analysis does not read (exit code 2)."""
+    given = [("--u0", args.u0, "--approach incremental", args.approach == "incremental"),
+             ("--sigma", args.sigma, "--turbulence", args.turbulence is not None),
+             ("--scale", args.scale, "--turbulence", args.turbulence is not None),
+             ("--gust-velocity", args.gust_velocity, "--tuned-gust", args.tuned_gust is not None),
+             ("--cs25-profile", args.cs25_profile or None, "--tuned-gust", args.tuned_gust is not None)]
+    for flag, value, needs, ok in given:
+        if value is not None and not ok:
+            raise InputError(flag, f"applies only with {needs}", value=value,
+                             hint=f"add {needs}, or leave {flag} out")
+
+
 def run_gust(args) -> int:
     from flexwing.analysis.gust_response import OUTPUTS, gust_response
 
     if args.approach == "incremental" and args.u0 is None:
         raise InputError("--u0", "the incremental approach needs the prestress speed", hint="e.g. --u0 20")
+    _options_that_apply(args)
     freqs = args.frequencies
     if args.tuned_gust is not None and (args.turbulence is not None or freqs is not None):
         raise InputError("--tuned-gust", "a discrete-gust search takes no --turbulence or --frequencies",
@@ -97,7 +112,9 @@ def run_gust(args) -> int:
     progress = command_progress(args, "gust", out=args.out)
     with progress.stage("gust frequency response", None):
         res = gust_response(case, speed=speed, frequencies_hz=freqs, approach=args.approach, u0=args.u0,
-                            model=args.model, turbulence=args.turbulence, sigma=args.sigma, scale=args.scale)
+                            model=args.model, turbulence=args.turbulence,
+                            sigma=1.0 if args.sigma is None else args.sigma,
+                            scale=762.0 if args.scale is None else args.scale)
     doc = gust_document(res)
     save_result(args, "gust", doc, result=res, case=case)
     if args.plot:
@@ -139,7 +156,8 @@ def _run_tuned(args, case, speed) -> int:
     H = args.tuned_gust
     progress = command_progress(args, "gust", out=args.out)
     with progress.stage("tuned one-minus-cosine gusts", None):
-        res = tuned_gust(case, speed=speed, gradients_m=H, amplitude=args.gust_velocity,
+        res = tuned_gust(case, speed=speed, gradients_m=H,
+                         amplitude=1.0 if args.gust_velocity is None else args.gust_velocity,
                          cs25_profile=args.cs25_profile, approach=args.approach, u0=args.u0, model=args.model)
     doc = tuned_document(res)
     save_result(args, "tuned_gust", doc, result=res, case=case)

@@ -89,6 +89,9 @@ def analysis_from_args(args):
                "perturbation": args.perturb}
     if args.speeds is not None:
         options["speeds"] = args.speeds.tolist()
+    if args.u0 is not None and args.approach != "incremental":
+        raise InputError("--u0", "applies only with --approach incremental", value=args.u0,
+                         hint="add --approach incremental, or leave --u0 out")
     if args.t_end is not None and args.dt is not None and args.dt > args.t_end:
         raise InputError("--dt", f"the time step {args.dt:g} s is longer than --t-end {args.t_end:g} s", value=args.dt)
     return analysis_named(args.analysis, **{k: v for k, v in options.items() if v is not None})
