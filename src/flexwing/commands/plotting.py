@@ -66,21 +66,50 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="FILE", help="image file (.png, .svg or .pdf; .gif/.mp4 for an animation; "
                                                  ".vtu or .pvd for vtk)")
     p.add_argument("--svg", action="store_true", help="also write an SVG beside the PNG")
-    p.add_argument("--mode", default="1", help="mode number from 1, or a label such as 'twist 1' (mode, animation)")
+    p.add_argument("--mode", default=None, help="mode number from 1, or a label such as 'twist 1' (mode, animation)")
     p.add_argument("--modes", help="comma list of modes for --kind modes (default: the first six)")
-    add_number(p, "--scale", bounds=Bounds(0.0, 1e6, low_open=True), default=1.0,
-               help="displacement magnification of 3-D views (default 1)")
-    p.add_argument("--damping", choices=("ratio", "growth"), default="ratio",
+    add_number(p, "--scale", bounds=Bounds(0.0, 1e6, low_open=True), default=None,
+               help="deformed, animation of a time history: displacement magnification (default 1)")
+    p.add_argument("--damping", choices=("ratio", "growth"), default=None,
                    help="vg: damping ratio or growth rate Re s (default ratio)")
     p.add_argument("--normalise", action="store_true", help="vg: frequencies relative to the first speed")
     p.add_argument("--branches", help="vg / root-locus: comma list of branch labels ('flap 1,twist 1')")
-    add_number(p, "--frames", bounds=Bounds(2, 1000, integer=True), default=24,
-               help="animation: frames per cycle (default 24)")
-    add_number(p, "--fps", bounds=Bounds(1, 120, integer=True), default=12,
+    add_number(p, "--frames", bounds=Bounds(2, 1000, integer=True), default=None,
+               help="animation of a mode or a flutter mode: frames per cycle (default 24)")
+    add_number(p, "--fps", bounds=Bounds(1, 120, integer=True), default=None,
                help="animation: frames per second (default 12)")
     add_number(p, "--every", bounds=Bounds(1, 10_000_000, integer=True), default=None,
                help="time history (animation, vtk): one frame per N recorded steps (default 1; vtk: at most 200 frames)")
     p.set_defaults(func=run_plot)
+
+
+#: the options that apply to some kinds only: option -> (where, applies(kind, result kind))
+_ONLY_FOR = {
+    "mode": ("--mode", "mode, or animation of modes",
+             lambda k, r: k == "mode" or (k == "animation" and r == "modes")),
+    "modes": ("--modes", "modes", lambda k, r: k == "modes"),
+    "scale": ("--scale", "deformed, or animation of a time history",
+              lambda k, r: k == "deformed" or (k == "animation" and r == "time_history")),
+    "damping": ("--damping", "vg", lambda k, r: k == "vg"),
+    "normalise": ("--normalise", "vg", lambda k, r: k == "vg"),
+    "branches": ("--branches", "vg, root-locus", lambda k, r: k in ("vg", "root-locus")),
+    "frames": ("--frames", "animation of modes or of a flutter mode",
+               lambda k, r: k == "animation" and r in ("modes", "flutter")),
+    "fps": ("--fps", "animation", lambda k, r: k == "animation"),
+    "every": ("--every", "animation or vtk of a time history",
+              lambda k, r: r == "time_history" and k in ("animation", "vtk")),
+    "svg": ("--svg", "a figure (not an animation, vtk, a section run or a polar)",
+            lambda k, r: k not in ("animation", "vtk", "loops", "section-history", "polar")),
+}
+
+
+def _options_that_apply(args, kind: str, rkind: str) -> None:
+    """Refuse an option given that this kind of drawing does not read (exit code 2)."""
+    for attr, (flag, where, applies) in _ONLY_FOR.items():
+        value = getattr(args, attr, None)
+        if value not in (None, False) and not applies(kind, rkind):
+            raise InputError(flag, f"does not apply to --kind {kind} of a {KIND_NAMES[rkind]} result",
+                             value=value, hint=f"it applies to: {where}")
 
 
 def _raw():
@@ -89,13 +118,21 @@ def _raw():
     return argparse.RawDescriptionHelpFormatter
 
 
-def _mode_arg(text: str):
+def _mode_arg(text: str, key: str = "--mode"):
     text = text.strip()
+    if not text:
+        raise InputError(key, "an empty mode", value=text, hint="a number from 1, or a label such as 'twist 1'")
     return int(text) if text.isdigit() else text
 
 
 def _list(text):
-    return None if not text else [_mode_arg(t) for t in text.split(",") if t.strip()]
+    if text is None:
+        return None
+    items = text.split(",")
+    if not text.strip() or any(not t.strip() for t in items):
+        raise InputError("--modes", f"an empty item in {text!r}", value=text,
+                         hint="a comma list of numbers from 1 or labels, e.g. 1,2,'twist 1'")
+    return [_mode_arg(t, "--modes") for t in items]
 
 
 def _target(args, src: Path, kind: str, rkind: str, result) -> Path:
@@ -135,6 +172,7 @@ def run_plot(args) -> int:
     kind = args.kind or KINDS[rkind][0]
     if args.kind is None and rkind == "section" and not result.periodic:
         kind = "section-history"
+    _options_that_apply(args, kind, rkind)
     out = _target(args, src, kind, rkind, result)
     case = case_from_dataset(ds)
     beam = beam_from_dataset(ds, case) if "reference_position" in ds else None
@@ -164,25 +202,35 @@ def _draw(kind, rkind, result, out, args, *, case, beam, ds) -> None:
             ok = [r for r in result if r.converged]
             step = max(1, -(-len(ok) // 6))
             res = ok[::step] if ok else result
-        w3.plot_wing(res, file=out, scale=args.scale, svg=svg)
+        w3.plot_wing(res, file=out, scale=args.scale or 1.0, svg=svg)
     elif kind == "spanwise":
         st.plot_spanwise(result, file=out, svg=svg)
     elif kind == "path":
         st.plot_path(result, file=out, svg=svg)
-    elif kind == "modes":
-        w3.plot_modes(result, modes=_list(args.modes), file=out, beam=beam, case=case, svg=svg)
-    elif kind == "mode":
-        w3.plot_mode(result, _mode_arg(args.mode), file=out, beam=beam, case=case, svg=svg)
-    elif kind == "animation" and rkind == "modes":
-        w3.animate_mode(result, _mode_arg(args.mode), file=out, beam=beam, case=case, frames=args.frames, fps=args.fps)
+    elif kind in ("modes", "mode") or (kind == "animation" and rkind == "modes"):
+        flag = "--modes" if kind == "modes" else "--mode"
+        mode = _mode_arg("1" if args.mode is None else args.mode)
+        try:
+            if kind == "modes":
+                w3.plot_modes(result, modes=_list(args.modes), file=out, beam=beam, case=case, svg=svg)
+            elif kind == "mode":
+                w3.plot_mode(result, mode, file=out, beam=beam, case=case, svg=svg)
+            else:
+                w3.animate_mode(result, mode, file=out, beam=beam, case=case, frames=args.frames or 24,
+                                fps=args.fps or 12)
+        except InputError as exc:
+            if exc.key not in ("mode", "modes"):
+                raise
+            raise InputError(flag, exc.message, value=exc.value, hint=exc.hint) from None
     elif kind == "animation" and rkind == "time_history":
-        w3.animate_history(result, file=out, beam=beam, case=case, every=args.every or 1, fps=args.fps,
-                           scale=args.scale)
+        w3.animate_history(result, file=out, beam=beam, case=case, every=args.every or 1, fps=args.fps or 12,
+                           scale=args.scale or 1.0)
     elif kind == "animation":
-        w3.animate_flutter_mode(result, file=out, beam=beam, case=case, frames=args.frames, fps=args.fps)
+        w3.animate_flutter_mode(result, file=out, beam=beam, case=case, frames=args.frames or 24, fps=args.fps or 12)
     elif kind == "vg":
         branches = [b.strip() for b in args.branches.split(",")] if args.branches else None
-        fl.plot_vg(result, file=out, case=case, damping=args.damping, normalise=args.normalise, branches=branches, svg=svg)
+        fl.plot_vg(result, file=out, case=case, damping=args.damping or "ratio", normalise=args.normalise,
+                   branches=branches, svg=svg)
     elif kind == "root-locus":
         branches = [b.strip() for b in args.branches.split(",")] if args.branches else None
         fl.plot_root_locus(result, file=out, case=case, branches=branches, svg=svg)

@@ -292,8 +292,12 @@ def _pick(result, mode):
         text = mode.replace("_", " ").strip()
         kind = text.rstrip("0123456789 ").strip()
         order = int(text[len(kind):].strip() or 1)
-        return result.first(kind, order) if hasattr(result, "first") else next(
-            m for m in modes if m.kind == kind and m.order == order)
+        for m in modes:
+            if m.kind == kind and m.order == order:
+                return m
+        labels = ", ".join(f"{m.kind} {m.order}" for m in modes)
+        raise InputError("mode", f"no mode {mode!r} among the {len(modes)} computed", value=mode,
+                         hint=f"a number from 1 to {len(modes)}, or one of: {labels}")
     k = int(mode)
     if not 1 <= k <= len(modes):
         raise InputError("mode", f"mode {k} is not among the {len(modes)} computed (numbered from 1)", value=k)

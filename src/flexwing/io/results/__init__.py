@@ -42,6 +42,7 @@ first) of each node relative to the reference configuration.
 from __future__ import annotations
 
 import json
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
@@ -153,8 +154,10 @@ def load_dataset(path):
     p = result_file(path)
     try:
         ds = xr.load_dataset(p, engine=ENGINE)
-    except (OSError, ValueError, TypeError) as exc:
-        raise InputError(str(path), f"is not a flexwing result file ({exc})") from None
+    except (OSError, ValueError, TypeError, IndexError, KeyError, EOFError, struct.error) as exc:
+        # a file cut short (an interrupted copy) fails deep in the netCDF reader with any of these
+        raise InputError(str(path), f"is not a flexwing result file, or is cut short "
+                                    f"({type(exc).__name__}: {exc})") from None
     version = int(ds.attrs.get("format_version", 0))
     if version < 1 or "result_kind" not in ds.attrs:
         raise InputError(str(path), "is not a flexwing result file (no result_kind / format_version attributes)")
@@ -215,6 +218,9 @@ def _tables(ds) -> dict[str, list[dict]]:
 
 def result_file(path) -> Path:
     """The NAME.nc of a result given by any of its files (NAME.json, NAME.csv, NAME.case.toml)."""
+    if not str(path).strip():
+        raise InputError("RESULT", "an empty file name", value=str(path),
+                         hint="give the NAME.nc written by --out of any command")
     p = Path(path)
     if p.suffix == ".nc":
         target = p
