@@ -306,6 +306,9 @@ def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, toleranc
         pos = np.flatnonzero(sig[:, j] > GROWTH_TOL * np.abs(branches[:, j]))
         if pos.size and pos[0] > 0:
             crossing.append((pos[0], j))
+        elif pos.size and oscillatory_branch[j]:  # no crossing to find: it starts beyond one
+            messages.append(f"the {kinds[j]} {orders[j]} branch is unstable already at the first speed, "
+                            f"{points[0].speed:.4g} m/s: a flutter speed may lie below the sweep (start it lower)")
     # divergence: any real eigenvalue with Re > 0 (not necessarily among tracked branches)
     div_idx = None
     for i, pt in enumerate(points if ev.divergence else ()):
@@ -313,6 +316,9 @@ def _flutter_sweep(case, speeds, approach, u0, model, n_modes, n_basis, toleranc
         if np.any((~_oscillatory(v)) & (v.real > GROWTH_TOL * np.maximum(np.abs(v), 1.0))):
             div_idx = i
             break
+    if div_idx == 0:
+        messages.append(f"a real eigenvalue is unstable already at the first speed, {points[0].speed:.4g} m/s: "
+                        "a divergence speed may lie below the sweep (start it lower)")
 
     def refine_crossing(i, fun):
         lo, hi = points[i - 1].speed, points[i].speed

@@ -31,6 +31,12 @@ Newton's method with the exact tangent (the coloured complex-step Jacobian of th
 one complex step per trim variable) and load stepping: the load factor scales gravity, air and
 thrust together, so every intermediate level is itself a trim (at a lower dynamic pressure and
 weight), and the attitude changes little along the way.
+
+A solution of the equations is a trim only within the model's range: the trim control within
++-45 deg (:data:`flexwing.system.controls.MAX_DEFLECTION_DEG`, the deflections a control input
+may ask for) and the attitude within +-90 deg (the aircraft flying forward).  Outside, Newton's
+answer (e.g. at a speed far below the stall, where only a control turned through several turns
+balances the weight) is reported as no trim, with the values it reached.
 """
 
 from __future__ import annotations
@@ -278,6 +284,18 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
     return _result(system, state, rep, case=work, speed=U, load_factor=load_factor, rigid=rigid)
 
 
+def _beyond_the_model(alpha_deg: float, controls: dict, trim_control: str | None) -> str:
+    """What puts a solution of the trim equations outside the model's range ("" if nothing)."""
+    from flexwing.system.controls import MAX_DEFLECTION_DEG
+
+    if not abs(alpha_deg) < 90.0:
+        return f"an attitude of {alpha_deg:.4g} deg (a forward flight has |alpha| < 90 deg)"
+    if trim_control is not None and not abs(controls.get(trim_control, 0.0)) <= MAX_DEFLECTION_DEG:
+        return (f"the {trim_control} at {controls[trim_control]:.4g} deg "
+                f"(a control deflects within +-{MAX_DEFLECTION_DEG:g} deg)")
+    return ""
+
+
 def _result(system: _TrimSystem, state: _State, rep, *, case, speed, load_factor, rigid) -> TrimResult:
     from flexwing.structure.rotations import rotvec_from_quat
 
@@ -302,10 +320,16 @@ def _result(system: _TrimSystem, state: _State, rep, *, case, speed, load_factor
                       iterations=rep.iterations, residual_norm=rep.residual_norm, load_level=rep.load_level,
                       message=rep.message, strips=strips)
     trimmed = ("alpha",) + tuple(n for n in (system.thrust_name, system.control_name) if n is not None)
+    alpha_deg = float(case.flight.root_aoa_deg + np.rad2deg(pitch))
+    converged = rep.converged
     message = rep.message if rep.converged else f"trim did not converge: {rep.message}"
-    return TrimResult(case=case, speed=speed, load_factor=float(load_factor), rigid=rigid, converged=rep.converged,
+    beyond = _beyond_the_model(alpha_deg, controls, system.control_name)
+    if converged and beyond:
+        converged = False
+        message = f"no trim within the model's range: the solution of the trim equations has {beyond}"
+    return TrimResult(case=case, speed=speed, load_factor=float(load_factor), rigid=rigid, converged=converged,
                       iterations=rep.iterations, residual_norm=rep.residual_norm, message=message,
-                      alpha_deg=float(case.flight.root_aoa_deg + np.rad2deg(pitch)), thrust=thrust,
+                      alpha_deg=alpha_deg, thrust=thrust,
                       controls=controls, equilibrium=eq, imbalance=imbalance, trimmed=trimmed,
                       pitch_rate=system.pitch_rate)
 

@@ -119,7 +119,7 @@ def run_trim(args) -> int:
         for k, v in loose.items():
             print(f"  unbalanced {k}    {v:.4g} {'N' if k.startswith('F') else 'N m'} (no trim variable for it)")
     if not res.converged:
-        raise ConvergenceError(f"trim at U = {res.speed:g} m/s did not converge: {res.message}", result=res)
+        raise ConvergenceError(f"trim at U = {res.speed:g} m/s: {res.message}", result=res)
     return 0
 
 

@@ -84,9 +84,15 @@ def shipped_cases() -> dict[str, Path]:
 def load_case(path: str | Path) -> Case:
     """Read and validate a case file.  ``path`` may also be the name of a shipped case
     (``"tang_dowell_store"``, see :func:`shipped_cases`) when no such file exists."""
+    if not str(path).strip():
+        raise InputError("CASE", "an empty case name", value=str(path),
+                         hint="a case file, or a shipped case: " + ", ".join(shipped_cases()))
     p = Path(path)
     if not p.exists() and p.name == str(path) and p.stem in shipped_cases():
         p = shipped_cases()[p.stem]
+    if p.is_dir():
+        raise InputError(str(path), "is a folder, not a case file", value=str(path),
+                         hint="give a case file (TOML), or a shipped case: " + ", ".join(shipped_cases()))
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:

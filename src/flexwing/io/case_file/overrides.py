@@ -52,6 +52,9 @@ def _assign(doc: dict, parts: list, value, key: str) -> None:
                     raise InputError(key, f"{where} has no entry named {part!r}",
                                      hint=did_you_mean(part, names) or "names: " + ", ".join(names))
                 part = found[0]
+            elif isinstance(part, str) and part.startswith("-") and part[1:].isdigit():
+                raise InputError(key, f"{where} has no entry {part}: entries count from 0", value=part,
+                                 hint=f"0 to {len(node) - 1}" if node else f"{where} is empty")
             elif not isinstance(part, int):
                 raise InputError(key, f"{where} is a list: give an index", hint=f"e.g. {where}.0.{part}")
             if not 0 <= part < len(node):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import builtins
 import itertools
+import math
 import time
 from dataclasses import asdict, dataclass
 from typing import Iterable, Mapping
@@ -98,7 +99,9 @@ def point_case(case: Case, keys, values) -> Case:
 
 @dataclass(frozen=True)
 class PointRecord:
-    """What one grid point produced.  ``seconds`` is the analysis's wall time where it ran."""
+    """What one grid point produced.  ``seconds`` is the analysis's wall time where it ran: kept in
+    memory (the result's ``seconds``), not in the point's file, whose bytes depend only on the case
+    (NaN for a point read back from a folder)."""
 
     index: int
     values: dict  # output name -> value (list for vector outputs); empty if failed
@@ -107,12 +110,14 @@ class PointRecord:
     seconds: float = 0.0
 
     def to_json(self) -> dict:
-        return asdict(self)
+        doc = asdict(self)
+        del doc["seconds"]
+        return doc
 
     @classmethod
     def from_json(cls, doc: dict) -> "PointRecord":
-        return cls(int(doc["index"]), dict(doc["values"]), bool(doc["failed"]), str(doc["message"]),
-                   float(doc["seconds"]))
+        # folders written before the timing left the point files still carry it: not read either
+        return cls(int(doc["index"]), dict(doc["values"]), bool(doc["failed"]), str(doc["message"]), math.nan)
 
 
 def evaluate_point(index: int, case: Case, analysis) -> PointRecord:

@@ -1,0 +1,134 @@
+"""Inputs that used to pass unnoticed or end in a traceback, and results that used to be reported
+as a success although they are not one: each now ends with a message that names the argument and
+the value (exit code 2), or is reported as what it is.
+
+- a range's count (too many, zero, one for two different ends), and an empty item of a list;
+- ``flexwing plot``: an empty file name, a file cut short, a mode label that is not among the
+  computed modes, an empty mode, and the options a kind of drawing does not read;
+- a flutter sweep whose first speed is already past a flutter (or divergence) speed: "none in
+  the range" would hide it, so the result says so;
+- a trim whose equations are solved only by a control turned beyond its range, or by an attitude
+  of the aircraft flying backwards: no trim (exit code 3), with what the solution had;
+- a sweep's point files: they hold no timing, so identical runs give identical bytes.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from flexwing.cli import main
+from flexwing.commands._common import parse_range
+from flexwing.errors import InputError
+
+
+@pytest.mark.parametrize("text, words", [
+    ("10:20:100000", ["100000 values is too many", "at most 10000"]),
+    ("40:20:0", ["count", "whole number >= 1", "got 0"]),
+    ("10:20:2.5", ["count", "got 2.5"]),
+    ("10:20:1", ["count of 1 needs start = stop"]),
+    ("1,,2", ["cannot read the range '1,,2'"]),
+    ("1,2,", ["cannot read the range '1,2,'"]),
+])
+def test_a_range_says_what_is_wrong_with_it(text, words):
+    with pytest.raises(InputError) as err:
+        parse_range(text, "--speeds")
+    for w in words:
+        assert w in str(err.value), (w, str(err.value))
+    assert parse_range("20:20:1", "--speeds").tolist() == [20.0]  # one value: start = stop
+    assert parse_range("1, 2", "--speeds").tolist() == [1.0, 2.0]
+
+
+@pytest.fixture(scope="module")
+def modes_nc(tmp_path_factory):
+    out = tmp_path_factory.mktemp("modes")
+    assert main(["modes", "tang_dowell_store", "--set", "wing.elements=4", "--n", "3", "--out", str(out)]) == 0
+    return out / "modes.nc"
+
+
+def _fails(capsys, argv, *words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    for w in words:
+        assert w in err, (w, err)
+    return err
+
+
+def test_plot_refuses_an_empty_name_and_a_file_cut_short(capsys, modes_nc, tmp_path):
+    _fails(capsys, ["plot", ""], "RESULT", "an empty file name")
+    cut = tmp_path / "cut.nc"
+    cut.write_bytes(modes_nc.read_bytes()[:2000])  # an interrupted copy
+    _fails(capsys, ["plot", str(cut)], "cut.nc", "is not a flexwing result file, or is cut short")
+
+
+def test_plot_names_the_modes_there_are(capsys, modes_nc, tmp_path):
+    png = str(tmp_path / "m.png")
+    err = _fails(capsys, ["plot", str(modes_nc), "--kind", "mode", "--mode", "twist 9", "--out", png],
+                 "--mode", "'twist 9'", "flap 1")
+    assert "KeyError" not in err
+    _fails(capsys, ["plot", str(modes_nc), "--kind", "mode", "--mode", "", "--out", png], "--mode", "an empty mode")
+    _fails(capsys, ["plot", str(modes_nc), "--kind", "modes", "--modes", "1,,2", "--out", png],
+           "--modes", "an empty item")
+    _fails(capsys, ["plot", str(modes_nc), "--kind", "modes", "--modes", "1,twist 9", "--out", png],
+           "--modes", "'twist 9'")
+    assert main(["plot", str(modes_nc), "--kind", "mode", "--mode", "flap 1", "--out", png]) == 0
+
+
+@pytest.mark.parametrize("extra, flag", [
+    (["--kind", "modes", "--damping", "ratio"], "--damping"),
+    (["--kind", "modes", "--normalise"], "--normalise"),
+    (["--kind", "modes", "--branches", "flap 1"], "--branches"),
+    (["--kind", "modes", "--every", "2"], "--every"),
+    (["--kind", "mode", "--scale", "3"], "--scale"),
+    (["--kind", "mode", "--modes", "1,2"], "--modes"),
+    (["--kind", "modes", "--mode", "2"], "--mode"),
+    (["--kind", "mode", "--fps", "5"], "--fps"),
+    (["--kind", "vtk", "--svg"], "--svg"),
+])
+def test_plot_refuses_an_option_its_kind_does_not_read(capsys, modes_nc, tmp_path, extra, flag):
+    suffix = ".vtu" if "vtk" in extra else ".png"
+    _fails(capsys, ["plot", str(modes_nc), *extra, "--out", str(tmp_path / f"x{suffix}")], flag, "does not apply")
+
+
+def test_a_sweep_that_starts_past_flutter_says_so():
+    """The Tang & Dowell wing with its store flutters at 29.04 m/s (linear approach, the default
+    sweep); started at 30 m/s its twist branch is unstable at every speed, so no crossing can be
+    found, and the result must not read like a stable range."""
+    from flexwing.analysis.flutter import flutter_sweep
+    from flexwing.io.case_file import load_case
+
+    res = flutter_sweep(load_case("tang_dowell_store"), np.linspace(30.0, 45.0, 4), approach="linear")
+    assert res.flutter_speed is None
+    assert any("unstable already at the first speed, 30 m/s" in m and "twist 1" in m for m in res.messages)
+    below = flutter_sweep(load_case("tang_dowell_store"), np.linspace(20.0, 35.0, 4), approach="linear")
+    assert below.flutter_speed == pytest.approx(29.04, abs=0.05)
+    assert not any("first speed" in m for m in below.messages)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["trim", "hale", "--speed", "1"], ["no trim within the model's range", "attitude"]),
+    (["trim", "hale", "--load-factor", "10"], ["no trim within the model's range", "elevator", "+-45 deg"]),
+])
+def test_a_trim_beyond_the_model_is_no_trim(capsys, argv, words):
+    """At 1 m/s the HALE aircraft's trim equations are solved only at an attitude of -90 deg; at a
+    load factor of 10 only with the elevator at thousands of degrees.  Neither is a trim."""
+    assert main(argv) == 3
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    for w in words:
+        assert w in err, (w, err)
+
+
+def test_a_sweeps_point_files_hold_no_timing(tmp_path):
+    from flexwing.studies.sweep.grid import PointRecord
+
+    rec = PointRecord(3, {"f": [1.0, 2.0]}, False, "", seconds=0.25)
+    doc = rec.to_json()
+    assert "seconds" not in doc
+    back = PointRecord.from_json(json.loads(json.dumps(doc)))
+    assert back.values == rec.values and np.isnan(back.seconds)
+    old = dict(doc, seconds=1.5)  # a folder written before: its timing is not read back either
+    assert np.isnan(PointRecord.from_json(old).seconds)
