@@ -2,7 +2,10 @@
 
 Subcommands live in :mod:`flexwing.commands`; each module there has
 ``register(subparsers)`` which adds its parser and sets ``func`` (returning an
-exit code).  Exit codes: 0 success, 2 invalid input, 3 solver did not converge.
+exit code).  Exit codes: 0 success, 2 invalid input, 3 solver did not converge, 130 interrupted
+(Ctrl-C: the final line says which files are complete and what was lost), 141 the reader of
+the output went away.  The final line of an error or an interrupt is also the last line of the
+command's log (``--out DIR``: ``DIR/flexwing.log``).
 Warnings raised while a command runs are printed in its own format,
 ``flexwing COMMAND: warning: MESSAGE``, without a source path.
 """
@@ -90,6 +93,13 @@ def _kernels_for(args):
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command of ``argv`` (None: the program's own arguments, ``sys.argv[1:]``) and
+    return its exit code.
+
+    Its final status is said truthfully, on stderr and, for a command with a log
+    (``--out DIR``: ``DIR/flexwing.log``), as the log's last line: an error with its exit code,
+    or an interrupt (Ctrl-C, exit code 130) with where it came, which files are complete on disk
+    and what was lost."""
     from flexwing.errors import FlexwingError
     from flexwing.threads import analysis_threads, pin_blas_threads
 
@@ -107,17 +117,35 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    from flexwing.commands._progress import command_run
     from flexwing.numerics import blas_threads
 
+    with command_run(args.command, args) as run:
+        code = _run(args, run, FlexwingError, blas_threads)
+    if argv is None:  # the program itself: it ends now
+        _ignore_late_interrupts()
+    return code
+
+
+def _run(args, run, FlexwingError, blas_threads) -> int:
+    """The command, its final status said (on stderr and in its log); the exit code."""
+    say = lambda text: print(f"flexwing {args.command}: {text}", file=sys.stderr)  # noqa: E731
     try:
         # the analyses work on small dense matrices: one BLAS thread is faster and deterministic
         with blas_threads(1), command_warnings(args.command), _kernels_for(args):
-            return int(args.func(args) or 0)
+            run.code = int(args.func(args) or 0)
+        run.log(f"finished (exit code {run.code})")
+        return run.code
     except FlexwingError as exc:
-        print(f"flexwing {args.command}: error: {exc}", file=sys.stderr)
-        return exc.exit_code
+        say(f"error: {exc}")
+        run.code = exc.exit_code
+        run.log(f"error: {exc} (exit code {run.code})")
+        return run.code
     except KeyboardInterrupt:
-        print(f"flexwing {args.command}: interrupted; finished results were kept.", file=sys.stderr)
+        text = run.interrupted_text()
+        say(text)
+        run.code = 130
+        run.log(f"{text} (exit code 130)")
         return 130
     except BrokenPipeError:  # the reader closed the pipe (``| head``): stop quietly, as a shell tool does
         import os
@@ -126,4 +154,21 @@ def main(argv: list[str] | None = None) -> int:
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         except (OSError, ValueError):
             pass
+        run.code = 141
+        run.log("stopped: the reader of the output closed the pipe (exit code 141)")
         return 141
+    except Exception as exc:  # a bug: its traceback follows on stderr, its name goes in the log
+        run.log(f"failed: {type(exc).__name__}: {exc} (an error in flexwing; exit code 1)")
+        raise
+
+
+def _ignore_late_interrupts() -> None:
+    """Once the command has returned (its files complete, its final line said) the program only
+    exits; a Ctrl-C then has nothing to cut short, and would end the interpreter's exit without
+    a word and with exit code 130.  It is ignored: the exit code stays the command's."""
+    import signal
+
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except (ValueError, OSError):  # not the main thread: the caller's own handling stays
+        pass

@@ -217,7 +217,7 @@ def test_interrupted_sweep_resumes_without_recomputing_finished_points(tmp_path,
     finally:
         signal.signal(signal.SIGINT, previous)
     assert code == 130, f"exit {code} after {len(saved)} points saved; SIGINT handler was {previous!r}"
-    assert "interrupted; finished results were kept" in capsys.readouterr().err
+    assert "kept (complete): manifest.json, sweep.csv, sweep.json and points/ (3 files)" in capsys.readouterr().err
     assert len(saved) == 3  # nothing was saved after the interrupt
     points = out / "points"
     kept = {p.name: (p.stat().st_mtime_ns, p.read_text()) for p in points.glob("*.json")}

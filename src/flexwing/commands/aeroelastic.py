@@ -9,8 +9,8 @@ from flexwing.commands._common import (
     COUNT, SPEED, Bounds, add_case_argument, add_number, add_range, case_heading, load_case_arg, print_json, print_table,
     span_text,
 )
-from flexwing.commands._output import check_outputs, save_result
-from flexwing.commands._progress import command_progress
+from flexwing.commands._output import check_outputs, save_result, save_unfinished
+from flexwing.commands._progress import command_progress, keeps_nothing
 from flexwing.errors import ConvergenceError, InputError
 
 #: speed tolerance of the flutter refinement (m/s)
@@ -72,7 +72,8 @@ def _flutter_about_trim(args, case, speeds) -> int:
     from flexwing.analysis.flight import stability_sweep
 
     progress = command_progress(args, "flutter", out=args.out)
-    with progress.stage("stability about trim", len(speeds), "speeds") as stage:
+    with progress.stage("stability about trim", len(speeds), "speeds",
+                        lost=keeps_nothing("a sweep about trim")) as stage:
         res = stability_sweep(case, speeds, model=args.model, n_modes=args.modes, rigid=args.rigid,
                               tolerance=args.tolerance, progress=lambda p: stage.advance(note=f"{p.speed:g} m/s"))
     doc = flutter_document(res)
@@ -154,7 +155,8 @@ def run_flutter(args) -> int:
         return _flutter_versus_u0(args, case, speeds, u0s)
     u0 = None if u0s is None else float(u0s[0])
     progress = command_progress(args, "flutter", out=args.out)
-    with progress.stage(f"flutter ({args.approach})", len(speeds), "speeds") as stage:
+    with progress.stage(f"flutter ({args.approach})", len(speeds), "speeds",
+                        lost=keeps_nothing("a flutter sweep")) as stage:
         res = flutter_sweep(case, speeds, approach=args.approach, u0=u0, model=args.model,
                             n_modes=args.modes, tolerance=args.tolerance,
                             progress=lambda p: stage.advance(note=f"{p.speed:g} m/s"),
@@ -192,26 +194,31 @@ def _flutter_versus_u0(args, case, speeds, u0s) -> int:
 
     rows = []
     progress = command_progress(args, "flutter", out=args.out)
-    with progress.stage("flutter versus U0", len(u0s), "prestress speeds") as stage:
-        for u0 in u0s:
-            sp = speeds[speeds >= u0] if np.any(speeds >= u0) else speeds
-            if sp.size < 2:
-                sp = speeds
-            try:
-                res = flutter_sweep(case, sp, approach="incremental", u0=float(u0), model=args.model,
-                                    n_modes=args.modes, tolerance=args.tolerance,
-                                    lift_deficiency="theodorsen" if args.theodorsen else "jones")
-                warn_if_outside(res, where=f"at the prestress of U0 = {u0:g} m/s")
-                rows.append({"u0": float(u0), "flutter_speed": res.flutter_speed,
-                             "flutter_frequency_hz": res.flutter_frequency_hz, "flutter_mode": res.flutter_mode,
-                             "divergence_speed": res.divergence_speed, "converged": True})
-            except ConvergenceError as exc:  # the prestress at this U0 could not be found: keep going
-                rows.append({"u0": float(u0), "flutter_speed": None, "flutter_frequency_hz": None,
-                             "flutter_mode": None, "divergence_speed": None, "converged": False,
-                             "message": str(exc)})
-            stage.advance(note=f"U0 = {u0:g} m/s")
-    doc = {"approach": "incremental", "lift_deficiency": "theodorsen" if args.theodorsen else "jones",
-           "u0_sweep": rows}
+    lift = "theodorsen" if args.theodorsen else "jones"
+    try:
+        with progress.stage("flutter versus U0", len(u0s), "prestress speeds") as stage:
+            for u0 in u0s:
+                sp = speeds[speeds >= u0] if np.any(speeds >= u0) else speeds
+                if sp.size < 2:
+                    sp = speeds
+                try:
+                    res = flutter_sweep(case, sp, approach="incremental", u0=float(u0), model=args.model,
+                                        n_modes=args.modes, tolerance=args.tolerance,
+                                        lift_deficiency=lift)
+                    warn_if_outside(res, where=f"at the prestress of U0 = {u0:g} m/s")
+                    rows.append({"u0": float(u0), "flutter_speed": res.flutter_speed,
+                                 "flutter_frequency_hz": res.flutter_frequency_hz, "flutter_mode": res.flutter_mode,
+                                 "divergence_speed": res.divergence_speed, "converged": True})
+                except ConvergenceError as exc:  # the prestress at this U0 could not be found: keep going
+                    rows.append({"u0": float(u0), "flutter_speed": None, "flutter_frequency_hz": None,
+                                 "flutter_mode": None, "divergence_speed": None, "converged": False,
+                                 "message": str(exc)})
+                stage.advance(note=f"U0 = {u0:g} m/s")
+    except KeyboardInterrupt:  # the prestress speeds done, marked unfinished
+        doc = {"approach": "incremental", "lift_deficiency": lift, "u0_sweep": list(rows)}
+        save_unfinished(args, "flutter_u0", doc, done=len(rows), total=len(u0s), unit="prestress speeds", case=case)
+        raise
+    doc = {"approach": "incremental", "lift_deficiency": lift, "u0_sweep": rows}
     save_result(args, "flutter_u0", doc, case=case)
     if args.plot:
         from flexwing.plot.flutter import plot_flutter_u0

@@ -9,8 +9,8 @@ from flexwing.commands._common import (
     COUNT, SPAN_FRACTION, SPEED, add_case_argument, add_number, add_range, case_heading, load_case_arg, print_json,
     print_table, span_text,
 )
-from flexwing.commands._output import check_outputs, save_result
-from flexwing.commands._progress import command_progress
+from flexwing.commands._output import check_outputs, save_result, save_unfinished
+from flexwing.commands._progress import command_progress, keeps_nothing
 from flexwing.errors import ConvergenceError, InputError
 
 
@@ -100,6 +100,19 @@ def static_document(res, tip: str | None = None) -> dict:
     return doc
 
 
+def _path_document(path, tip: str | None = None) -> dict:
+    """The ``static --speeds --json`` document of the equilibria ``path``."""
+    rows = []
+    for r in path:
+        _, d, tw = _tip(r, tip)
+        rows.append({"speed": r.speed, "converged": r.converged, "tip_displacement": d, "tip_twist_deg": tw,
+                     "iterations": r.iterations})
+    doc = {"path": rows}
+    if tip is not None:
+        doc["tip_member"] = tip
+    return doc
+
+
 def _not_converged(res, where: str = "") -> ConvergenceError:
     U = f" at U = {res.speed:g} m/s" if res.speed else ""
     hint = ("the speed may be past divergence" if res.speed else
@@ -122,15 +135,21 @@ def run_static(args) -> int:
     if args.speeds is not None:
         speeds = args.speeds
         progress = command_progress(args, "static", out=args.out)
-        with progress.stage("equilibrium path", len(speeds), "speeds") as stage:
-            path = static_path(case, speeds, linear_structure=args.linear_structure,
-                               progress=lambda r: stage.advance(note=f"{r.speed:g} m/s"))
+        done = []  # each equilibrium as it is found: an interrupt keeps them
+
+        def found(r):
+            done.append(r)
+            stage.advance(note=f"{r.speed:g} m/s")
+
+        try:
+            with progress.stage("equilibrium path", len(speeds), "speeds") as stage:
+                path = static_path(case, speeds, linear_structure=args.linear_structure, progress=found)
+        except KeyboardInterrupt:  # the speeds done, as a path marked unfinished
+            save_unfinished(args, "static_path", _path_document(done, tip), done=len(done), total=len(speeds),
+                            unit="speeds", result=list(done), case=case)
+            raise
+        doc = _path_document(path, tip)
         tips = [_tip(r, tip) for r in path]
-        doc = {"path": [
-            {"speed": r.speed, "converged": r.converged, "tip_displacement": d, "tip_twist_deg": tw,
-             "iterations": r.iterations} for r, (_, d, tw) in zip(path, tips)]}
-        if tip is not None:
-            doc["tip_member"] = tip
         warn_if_outside(path, where="on the path")
         save_result(args, "static_path", doc, result=path, case=case)
         if args.plot:
@@ -259,7 +278,8 @@ def _modes_about_trim(args, case) -> int:
     if np.any(speeds <= 0):
         raise InputError("--speed", "trim needs a speed > 0", value=float(speeds.min()))
     progress = command_progress(args, "modes", out=args.out)
-    with progress.stage("stability about trim", len(speeds), "speeds") as stage:
+    with progress.stage("stability about trim", len(speeds), "speeds",
+                        lost=keeps_nothing("a sweep about trim")) as stage:
         res = stability_sweep(case, speeds, n_modes=args.n, rigid=args.rigid, refine=False,
                               progress=lambda p: stage.advance(note=f"{p.speed:g} m/s"))
     doc = stability_document(res)
@@ -294,7 +314,8 @@ def _modes_versus_speed(args, case) -> int:
 
     speeds = args.speeds
     progress = command_progress(args, "modes", out=args.out)
-    with progress.stage("modes versus speed", len(speeds), "speeds") as stage:
+    with progress.stage("modes versus speed", len(speeds), "speeds",
+                        lost=keeps_nothing("a sweep of the modes")) as stage:
         res = modes_sweep(case, speeds, n_modes=args.n, progress=lambda p: stage.advance(note=f"{p.speed:g} m/s"),
                           lift_deficiency="theodorsen" if args.theodorsen else "jones")
     warn_if_outside(res, where="at an equilibrium of the sweep")
@@ -330,13 +351,18 @@ def _modes_versus_store(args, case) -> int:
     etas = args.store_eta
     rows = []
     progress = command_progress(args, "modes", out=args.out)
-    with progress.stage("modes versus store position", len(etas), "positions") as stage:
-        for eta in etas:
-            c = set_case_value(case, "store.0.eta", float(eta))
-            res = solve_modes(c, n=args.n, undeformed=args.undeformed)
-            warn_if_outside(res, where=f"with the store at eta {eta:g}")
-            rows.append({"store_eta": float(eta), "modes": modes_document(res)["modes"]})
-            stage.advance(note=f"eta {eta:g}")
+    try:
+        with progress.stage("modes versus store position", len(etas), "positions") as stage:
+            for eta in etas:
+                c = set_case_value(case, "store.0.eta", float(eta))
+                res = solve_modes(c, n=args.n, undeformed=args.undeformed)
+                warn_if_outside(res, where=f"with the store at eta {eta:g}")
+                rows.append({"store_eta": float(eta), "modes": modes_document(res)["modes"]})
+                stage.advance(note=f"eta {eta:g}")
+    except KeyboardInterrupt:  # the positions done, marked unfinished
+        save_unfinished(args, "modes_store", {"store_sweep": list(rows)}, done=len(rows), total=len(etas),
+                        unit="positions", case=case)
+        raise
     doc = {"store_sweep": rows}
     save_result(args, "modes_store", doc, result=None, case=case)
     if args.plot:

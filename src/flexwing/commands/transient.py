@@ -368,11 +368,17 @@ def run_simulate(args) -> int:
     progress = command_progress(args, "simulate", out=args.out)
     try:
         with progress.stage("time marching", n_steps, "steps") as stage:
+
+            def advance(step, t):  # ``step`` counts from the run's start: a resumed run's earlier steps
+                stage.skip(step - 1 - stage.done)  # are counted as done before (not in the time estimate)
+                stage.advance(note=f"t = {t:.4g} s")
+
             hist = simulate(case, speed=args.speed, t_end=args.t_end, dt=args.dt, model=args.model,
                             perturbation=perturbations, gusts=gusts, root_pitch=pitch, speed_ramp=ramp,
-                            options=options, record_every=args.record_every,
-                            progress=lambda step, t: stage.advance(note=f"t = {t:.4g} s"), writer=writer,
+                            options=options, record_every=args.record_every, progress=advance, writer=writer,
                             resume=args.resume, controls=controls, scheme=args.scheme)
+            if stage.done == 0 and args.resume and hist.converged:
+                stage.skip(n_steps)  # a finished run resumed: nothing was left to do
     except KeyboardInterrupt:
         if args.out:  # the steps written so far, as result files marked unfinished
             from flexwing.io.history import load_history

@@ -16,7 +16,9 @@ then ``os.replace``):
                      or a section run writes its channels (:mod:`flexwing.io.channels`: the
                      units in the second header line).
 - ``NAME.json``      the document printed by ``--json``.
-- ``NAME.case.toml`` the case file, ready to run again.
+- ``NAME.case.toml`` the case file, ready to run again (from any folder: a case that names a polar
+                     file by a path relative to its own folder is written with every key, its
+                     polar files by their absolute paths).
 
 Nothing in the files depends on when or where they were written: two identical runs (with the
 same kernels) give byte-identical files.  ``read_result(path)`` rebuilds the result object (the same numbers) from
@@ -52,6 +54,7 @@ from flexwing.io.jsontypes import plain
 from flexwing.io.results import aero, flutter, generic, gust, history, lco, lco_branch, modes, static, sweep, trim
 from flexwing.io.results.common import (
     ENGINE, FORMAT_VERSION, _GLOBAL_AXES, _atomic, _case_from, _case_text, _csv_text, _xr, beam_from_dataset,
+    case_file_text,
 )
 
 __all__ = ["CODECS", "FORMAT_VERSION", "Codec", "beam_from_dataset", "case_from_dataset", "dataset_to_result",
@@ -106,12 +109,18 @@ def codec_of(result, doc=None) -> Optional[Codec]:
 # ==== public API ====================================================================================
 
 
-def write_result(out_dir, name: str, doc=None, *, result=None, case=None) -> dict[str, Path]:
+def write_result(out_dir, name: str, doc=None, *, result=None, case=None, attrs=None,
+                 on_file: Optional[Callable[[str, Path], None]] = None) -> dict[str, Path]:
     """Write the result files ``NAME.nc``, ``NAME.csv``, ``NAME.json`` and ``NAME.case.toml``.
 
     ``doc`` is the JSON document of the command (``--json``); ``result`` the result object
     (a store sweep has none: its ``doc`` is enough); ``case`` the analysed case (taken from the
-    result when it has one).  Returns the paths written, by role.
+    result when it has one); ``attrs`` global attributes added to ``NAME.nc`` (e.g. ``unfinished``).
+    Each file goes to a temporary name in ``out_dir`` and is renamed into place once complete,
+    so an interrupt leaves either the whole file or none (an older file of that name stays as it
+    was).  ``on_file(event, path)`` is told each file ``"planned"`` (before any is written; the
+    CSV tables once the Dataset is built), ``"dropped"`` (planned, but this kind of result has
+    no such file) and ``"written"`` (complete on disk).  Returns the paths written, by role.
     """
     folder = Path(out_dir)
     try:
@@ -122,29 +131,42 @@ def write_result(out_dir, name: str, doc=None, *, result=None, case=None) -> dic
         case = getattr(result, "case", None)
         if case is None and isinstance(result, (list, tuple)) and result:
             case = getattr(result[0], "case", None)
+    tell = on_file if on_file is not None else (lambda event, path: None)
+    stored = result is not None or codec_of(result, doc) is not None
+    plan = ([folder / f"{name}.nc", folder / f"{name}.csv"] if stored else []) \
+        + ([folder / f"{name}.json"] if doc is not None else []) \
+        + ([folder / f"{name}.case.toml"] if case is not None else [])
+    for path in plan:
+        tell("planned", path)
     written: dict[str, Path] = {}
+
+    def write(role: str, path: Path, fill: Callable[[str], None]) -> None:
+        _atomic(path, fill)
+        written[role] = path
+        tell("written", path)
+
     ds = None
-    if result is not None or codec_of(result, doc) is not None:
+    if stored:
         ds = result_to_dataset(result, case=case, doc=doc, name=name)
     if ds is not None:
-        path = folder / f"{name}.nc"
-        _atomic(path, lambda tmp: ds.to_netcdf(tmp, engine=ENGINE, format="NETCDF3_64BIT"))
-        written["netcdf"] = path
-        for suffix, rows in _tables(ds).items():
-            path = folder / f"{name}{suffix}.csv"
+        if attrs:
+            ds.attrs.update({k: v for k, v in attrs.items() if v is not None})
+        tables = _tables(ds)
+        if "" not in tables:  # this kind has no main table
+            tell("dropped", folder / f"{name}.csv")
+        for suffix in tables:
+            tell("planned", folder / f"{name}{suffix}.csv")
+        write("netcdf", folder / f"{name}.nc", lambda tmp: ds.to_netcdf(tmp, engine=ENGINE, format="NETCDF3_64BIT"))
+        for suffix, rows in tables.items():
             text = rows if isinstance(rows, str) else _csv_text(rows)
-            _atomic(path, lambda tmp, text=text: Path(tmp).write_text(text, encoding="utf-8"))
-            written["csv" + suffix] = path
+            write("csv" + suffix, folder / f"{name}{suffix}.csv",
+                  lambda tmp, text=text: Path(tmp).write_text(text, encoding="utf-8"))
     if doc is not None:
         text = json.dumps(plain(doc), indent=1) + "\n"
-        path = folder / f"{name}.json"
-        _atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
-        written["json"] = path
+        write("json", folder / f"{name}.json", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     if case is not None:
-        text = _case_text(case)[0]
-        path = folder / f"{name}.case.toml"
-        _atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
-        written["case"] = path
+        text = case_file_text(case)
+        write("case", folder / f"{name}.case.toml", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     return written
 
 

@@ -202,6 +202,45 @@ def _case_text(case) -> tuple[str, str]:
     return (case.source or resolved), resolved
 
 
+def case_file_text(case) -> str:
+    """The text of ``NAME.case.toml``: the case file as the user wrote it, ready to run again from
+    the results' folder; when it names a polar file by a relative path (relative to the case
+    file's folder, which the results' folder is not), the case with every key written, where each
+    polar file is named by its absolute path."""
+    source, resolved = _case_text(case)
+    if not _relative_airfoils(source):
+        return source
+    return ("# the case as run, every key written: its polar files by their absolute paths (the case file\n"
+            "# named them relative to its own folder)\n" + resolved)
+
+
+def _relative_airfoils(text: str) -> list[str]:
+    """The ``airfoil`` values of a case file's text that are relative paths of polar files."""
+    import tomllib
+
+    from flexwing.io.schema.common import BUILTIN_AIRFOILS
+
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError:
+        return []
+    found = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                if k == "airfoil" and isinstance(v, str) and v not in BUILTIN_AIRFOILS and not Path(v).expanduser().is_absolute():
+                    found.append(v)
+                else:
+                    walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+
+    walk(doc)
+    return found
+
+
 def _atomic(path: Path, write) -> None:
     """Write through a temporary file in the same folder, then rename it into place."""
     with replacing(path) as tmp:
