@@ -9,7 +9,8 @@ the value (exit code 2), or is reported as what it is.
   the range" would hide it, so the result says so;
 - a trim whose equations are solved only by a control turned beyond its range, or by an attitude
   of the aircraft flying backwards: no trim (exit code 3), with what the solution had;
-- a sweep's point files: they hold no timing, so identical runs give identical bytes.
+- a sweep's point files: they hold no timing, so identical runs give identical bytes;
+- a result's ``NAME.case.toml`` runs again from the results' folder, a case's own polar file too.
 """
 
 from __future__ import annotations
@@ -132,3 +133,29 @@ def test_a_sweeps_point_files_hold_no_timing(tmp_path):
     assert back.values == rec.values and np.isnan(back.seconds)
     old = dict(doc, seconds=1.5)  # a folder written before: its timing is not read back either
     assert np.isnan(PointRecord.from_json(old).seconds)
+
+
+def test_the_case_file_of_a_result_runs_again_from_its_folder(tmp_path, monkeypatch, capsys):
+    """A case that names its polar file relative to its own folder: ``NAME.case.toml`` in the
+    results' folder names it by its absolute path (the user's text, which would not find it from
+    there, stays in NAME.nc's ``case_toml``), and runs again to the same equilibrium."""
+    from flexwing.io.case_file import shipped_cases
+
+    src = tmp_path / "case"
+    src.mkdir()
+    text = shipped_cases()["tang_dowell_store"].read_text().replace('airfoil = "naca6315"', 'airfoil = "mine.csv"')
+    assert 'airfoil = "mine.csv"' in text
+    (src / "case.toml").write_text(text)
+    polar = shipped_cases()["tang_dowell_store"].parents[1] / "polars" / "naca6315.csv"
+    (src / "mine.csv").write_text(polar.read_text())
+    monkeypatch.chdir(tmp_path)
+    assert main(["static", "case/case.toml", "--speed", "20", "--out", "r1", "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    again = (tmp_path / "r1" / "static.case.toml").read_text()
+    assert str((src / "mine.csv").resolve()) in again
+    assert main(["static", "r1/static.case.toml", "--speed", "20", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["tip"] == first["tip"]
+    plain = tmp_path / "r2"  # a case with built-in airfoils only: its text as written
+    assert main(["static", "tang_dowell_store", "--speed", "20", "--out", str(plain), "--json"]) == 0
+    capsys.readouterr()
+    assert (plain / "static.case.toml").read_text() == shipped_cases()["tang_dowell_store"].read_text()
