@@ -159,3 +159,34 @@ def test_the_case_file_of_a_result_runs_again_from_its_folder(tmp_path, monkeypa
     assert main(["static", "tang_dowell_store", "--speed", "20", "--out", str(plain), "--json"]) == 0
     capsys.readouterr()
     assert (plain / "static.case.toml").read_text() == shipped_cases()["tang_dowell_store"].read_text()
+
+
+def test_modes_versus_speed_says_which_branches_stay_real(capsys):
+    """Beside the modes, the sweep follows the two lowest real roots: the table gives their rate
+    (1/s), labelled "(real)", not a frequency of 0 and a damping of 1 under a label the modes have."""
+    assert main(["modes", "tang_dowell_store", "--set", "wing.elements=4", "--speeds", "10:30:3", "--n", "4",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    modes = doc["sweep"][0]["modes"]
+    labels = [m["label"] for m in modes]
+    assert len(set(labels)) == len(labels)
+    real = [m for m in modes if m.get("real")]
+    assert len(real) == 2 and all("(real)" in m["label"] and m["rate"] < 0 for m in real)
+    assert all(m["frequency_hz"] > 0 for m in modes if not m.get("real"))
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["modes", "tang_dowell_store", "--speeds", "10"], "--speeds"),
+    (["flutter", "tang_dowell_store", "--theodorsen", "--model", "steady"], "--theodorsen"),
+    (["modes", "tang_dowell_store", "--speeds", "10:20:2", "--theodorsen", "--set", "aero.model=steady"],
+     "--theodorsen"),
+])
+def test_modes_and_flutter_refuse_before_they_start(capsys, argv, flag):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"error: {flag}:" in err and "started" not in err and "Traceback" not in err
+
+
+def test_more_modes_than_the_model_has_is_said(capsys):
+    assert main(["modes", "tang_dowell_store", "--set", "wing.elements=4", "--n", "1000"]) == 0
+    assert "--n 1000: the model has 24 modes; all of them are given" in capsys.readouterr().err

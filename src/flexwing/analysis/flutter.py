@@ -30,7 +30,7 @@ import numpy as np
 from flexwing.analysis.modal import nodal_shapes
 from flexwing.analysis.static import solve_static
 from flexwing.errors import ConvergenceError, InputError
-from flexwing.results.flutter import Crossing, FlutterResult, SpeedPoint
+from flexwing.results.flutter import REAL_TOL, Crossing, FlutterResult, SpeedPoint
 from flexwing.model import Case
 from flexwing.numerics import linear_assignment
 from flexwing.solvers.eigen import Eigen, state_space_eigen
@@ -42,7 +42,6 @@ from flexwing.system.linear import linearise, natural_modes
 from flexwing.system.residual import Residual
 
 APPROACHES = ("linear", "self-weight", "nonlinear", "incremental")
-REAL_TOL = 1e-6  # |Im s| / |s| below which an eigenvalue is counted as real
 GROWTH_TOL = 1e-7  # damping ratio below -GROWTH_TOL counts as unstable
 
 

@@ -34,12 +34,12 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.special as ss
 
+from flexwing.results.flutter import REAL_TOL
 from flexwing.solvers.eigen import Eigen
 from flexwing.system.linear import LinearSystem
 from flexwing.errors import ConvergenceError, InputError
 
 LIFT_DEFICIENCIES = ("jones", "theodorsen")
-REAL_TOL = 1e-6  # |Im s| / |s| below which an eigenvalue is real (as in the flutter sweep)
 
 
 def theodorsen(k) -> np.ndarray:

@@ -250,6 +250,18 @@ def load_case_arg(args):
     return set_case_values(case, items) if items else case
 
 
+def check_theodorsen(args, case) -> None:
+    """``--theodorsen`` (the exact Theodorsen function in place of the Wagner lag states): only with a
+    model that has those states, checked before any work."""
+    if not getattr(args, "theodorsen", False):
+        return
+    model = getattr(args, "model", None) or case.aero.model
+    if model not in ("wagner", "riso"):
+        raise InputError("--theodorsen", f"the exact Theodorsen function replaces the Wagner lag states, which "
+                         f"the {model!r} model does not have", value=model,
+                         hint="use the wagner or riso model, or leave --theodorsen out")
+
+
 def case_changes(args) -> list[str]:
     """The ``--set`` changes of this run as ``key = value`` (TOML as given)."""
     out = []

@@ -6,8 +6,8 @@ import numpy as np
 
 from flexwing.analysis.model_range import warn_if_outside
 from flexwing.commands._common import (
-    COUNT, SPEED, Bounds, add_case_argument, add_number, add_range, case_heading, load_case_arg, print_json, print_table,
-    span_text,
+    COUNT, SPEED, Bounds, add_case_argument, add_number, add_range, case_heading, check_theodorsen, load_case_arg,
+    print_json, print_table, span_text,
 )
 from flexwing.commands._output import check_outputs, save_result, save_unfinished
 from flexwing.commands._progress import command_progress, keeps_nothing
@@ -151,6 +151,7 @@ def run_flutter(args) -> int:
     if args.rigid:
         raise InputError("--rigid", "belongs to --about trim", hint="add --about trim (a free aircraft)")
     case = load_case_arg(args)
+    check_theodorsen(args, case)
     if u0s is not None and u0s.size > 1:
         return _flutter_versus_u0(args, case, speeds, u0s)
     u0 = None if u0s is None else float(u0s[0])

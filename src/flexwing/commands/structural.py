@@ -6,10 +6,10 @@ import numpy as np
 
 from flexwing.analysis.model_range import warn_if_outside
 from flexwing.commands._common import (
-    COUNT, SPAN_FRACTION, SPEED, add_case_argument, add_number, add_range, case_heading, load_case_arg, print_json,
-    print_table, span_text,
+    COUNT, SPAN_FRACTION, SPEED, add_case_argument, add_number, add_range, case_heading, check_theodorsen,
+    load_case_arg, print_json, print_table, span_text,
 )
-from flexwing.commands._output import check_outputs, save_result, save_unfinished
+from flexwing.commands._output import check_outputs, note, save_result, save_unfinished
 from flexwing.commands._progress import command_progress, keeps_nothing
 from flexwing.errors import ConvergenceError, InputError
 
@@ -36,7 +36,9 @@ def register(sub) -> None:
                         "flight-dynamic modes named (default: natural modes about the static equilibrium)")
     add_number(m, "--speed", bounds=SPEED, help="with --about trim: the airspeed (m/s); default: flight.speed")
     m.add_argument("--rigid", action="store_true", help="with --about trim: the aircraft made rigid")
-    add_range(m, "--speeds", bounds=SPEED, increasing=True, help="aeroelastic frequencies and damping versus speed (m/s)")
+    add_range(m, "--speeds", bounds=SPEED, increasing=True,
+              help="aeroelastic frequencies and damping versus speed (m/s; at least two), or with --about trim the "
+                   "trims' modes at each speed")
     add_range(m, "--store-eta", bounds=SPAN_FRACTION, help="frequencies versus the position of store 0 (span fraction)")
     m.add_argument("--theodorsen", action="store_true",
                    help="with --speeds: exact Theodorsen C(k) instead of the model's Jones approximation (p-k)")
@@ -115,8 +117,14 @@ def _path_document(path, tip: str | None = None) -> dict:
 
 def _not_converged(res, where: str = "") -> ConvergenceError:
     U = f" at U = {res.speed:g} m/s" if res.speed else ""
-    hint = ("the speed may be past divergence" if res.speed else
-            "the load may be too large for the load steps allowed; enable [solver] adaptive or raise max_cutbacks")
+    import math
+
+    if not math.isfinite(res.residual_norm):  # an overflow, not a hard equilibrium
+        hint = "the residual is not finite (an overflow): a value of the case may lie far outside a physical range"
+    elif res.speed:
+        hint = "the speed may be past divergence"
+    else:
+        hint = "the load may be too large for the load steps allowed; enable [solver] adaptive or raise max_cutbacks"
     return ConvergenceError(
         f"static equilibrium{U} did not converge{where}: reached load level {res.load_level:.4g}, "
         f"residual {res.residual_norm:.3e} ({res.message}); likely cause: {hint}", result=res)
@@ -235,6 +243,8 @@ def run_modes(args) -> int:
     if args.store_eta is not None:
         return _modes_versus_store(args, case)
     res = solve_modes(case, n=args.n, undeformed=args.undeformed)
+    if len(res.modes) < args.n:
+        note(args, f"--n {args.n}: the model has {len(res.modes)} modes; all of them are given")
     warn_if_outside(res, where="at the equilibrium")
     doc = modes_document(res)
     save_result(args, "modes", doc, result=res, case=case)
@@ -313,16 +323,28 @@ def _modes_versus_speed(args, case) -> int:
     from flexwing.analysis.flutter import modes_sweep
 
     speeds = args.speeds
+    check_theodorsen(args, case)
+    if len(speeds) < 2:  # (one speed is a natural-modes run: --speed with --about trim, or --set flight.speed)
+        raise InputError("--speeds", f"frequencies versus speed need at least two speeds, got {len(speeds)}",
+                         value=",".join(f"{u:g}" for u in speeds), hint="e.g. --speeds 10:30:5")
     progress = command_progress(args, "modes", out=args.out)
     with progress.stage("modes versus speed", len(speeds), "speeds",
                         lost=keeps_nothing("a sweep of the modes")) as stage:
         res = modes_sweep(case, speeds, n_modes=args.n, progress=lambda p: stage.advance(note=f"{p.speed:g} m/s"),
                           lift_deficiency="theodorsen" if args.theodorsen else "jones")
     warn_if_outside(res, where="at an equilibrium of the sweep")
+    osc, labels = res.oscillatory, res.branch_labels()
+
+    def entry(i, j):
+        e = {"frequency_hz": float(res.frequency_hz[i, j]), "damping_ratio": float(res.damping_ratio[i, j]),
+             "kind": res.branch_kinds[j], "order": res.branch_orders[j], "label": labels[j]}
+        if not osc[j]:  # a real root followed beside the modes: its rate is what it has
+            e["real"] = True
+            e["rate"] = float(res.branches[i, j].real)
+        return e
+
     doc = {"lift_deficiency": res.lift_deficiency, "sweep": [
-        {"speed": float(U), "modes": [
-            {"frequency_hz": float(res.frequency_hz[i, j]), "damping_ratio": float(res.damping_ratio[i, j]),
-             "kind": res.branch_kinds[j], "order": res.branch_orders[j]} for j in range(res.branches.shape[1])]}
+        {"speed": float(U), "modes": [entry(i, j) for j in range(res.branches.shape[1])]}
         for i, U in enumerate(res.speeds)]}
     save_result(args, "modes_speed", doc, result=res, case=case)
     if args.plot:
@@ -332,8 +354,9 @@ def _modes_versus_speed(args, case) -> int:
     if args.json:
         print_json(doc)
     else:
-        heads = ["U (m/s)"] + [f"{k}{o} f(Hz)/zeta" for k, o in zip(res.branch_kinds, res.branch_orders)]
-        rows = [[U] + [f"{res.frequency_hz[i, j]:.4g}/{res.damping_ratio[i, j]:.3g}" for j in range(res.branches.shape[1])]
+        heads = ["U (m/s)"] + [f"{lab} f(Hz)/zeta" if osc[j] else f"{lab} s (1/s)" for j, lab in enumerate(labels)]
+        rows = [[U] + [f"{res.frequency_hz[i, j]:.4g}/{res.damping_ratio[i, j]:.3g}" if osc[j]
+                       else f"{res.branches[i, j].real:.4g}" for j in range(res.branches.shape[1])]
                 for i, U in enumerate(res.speeds)]
         print_table(heads, rows, title=f"{case_heading(case, args)}: frequencies and damping versus speed, "
                                        f"{span_text(speeds, 'm/s')}")

@@ -17,8 +17,6 @@ from flexwing.plot.common import axes, benchmark, branch_colours, finish, new_fi
 
 __all__ = ["plot_flutter_u0", "plot_root_locus", "plot_store_sweep", "plot_vg"]
 
-_REAL_TOL = 1e-6
-
 
 def _case_of(result, case=None):
     if case is not None:
@@ -33,23 +31,12 @@ def _case_of(result, case=None):
 
 
 def _oscillatory(result) -> np.ndarray:
-    b = result.branches
-    osc = np.abs(b.imag) > _REAL_TOL * np.maximum(np.abs(b), 1.0)
-    return osc.any(axis=0)
+    return result.oscillatory
 
 
 def branch_labels(result) -> list[str]:
-    """A unique label per branch: ``"flap 1"``; real (non-oscillatory) branches get ``" (real)"``."""
-    osc = _oscillatory(result)
-    out, seen = [], set()
-    for j, (k, o) in enumerate(zip(result.branch_kinds, result.branch_orders)):
-        lab = f"{k} {o}" + ("" if osc[j] else " (real)")
-        base, n = lab, 2
-        while lab in seen:
-            lab, n = f"{base} #{n}", n + 1
-        seen.add(lab)
-        out.append(lab)
-    return out
+    """A unique label per branch (:meth:`flexwing.results.flutter.FlutterResult.branch_labels`)."""
+    return result.branch_labels()
 
 
 def flutter_branch(result) -> int | None:

@@ -11,6 +11,9 @@ import numpy as np
 
 from flexwing.solvers.eigen import Eigen
 
+#: |Im s| / |s| below which an eigenvalue counts as real (the sweeps, their labels and plots)
+REAL_TOL = 1e-6
+
 
 @dataclass(frozen=True, eq=False)
 class SpeedPoint:
@@ -70,3 +73,24 @@ class FlutterResult:
     @property
     def damping_ratio(self) -> np.ndarray:
         return -self.branches.real / np.maximum(np.abs(self.branches), 1e-300)
+
+    @property
+    def oscillatory(self) -> np.ndarray:
+        """Per branch: oscillatory (complex) at some speed of the sweep; False for a branch that
+        stays real (an overdamped or divergence root, followed beside the modes)."""
+        b = self.branches
+        return (np.abs(b.imag) > REAL_TOL * np.maximum(np.abs(b), 1.0)).any(axis=0)
+
+    def branch_labels(self) -> list[str]:
+        """A unique label per branch: ``"flap 1"``; a branch that stays real gets ``" (real)"``, and a
+        label met again a number (``"flap 2 #2"``)."""
+        osc = self.oscillatory
+        out, seen = [], set()
+        for j, (k, o) in enumerate(zip(self.branch_kinds, self.branch_orders)):
+            lab = f"{k} {o}" + ("" if osc[j] else " (real)")
+            base, n = lab, 2
+            while lab in seen:
+                lab, n = f"{base} #{n}", n + 1
+            seen.add(lab)
+            out.append(lab)
+        return out
