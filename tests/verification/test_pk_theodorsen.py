@@ -97,7 +97,7 @@ def test_command_line_theodorsen(capsys):
     assert doc["flutter_speed"] == pytest.approx(137.2, rel=0.02)
     code = main(["flutter", "goland", "--speeds", "120:160:5", "--theodorsen", "--model", "steady"])
     assert code == 2
-    assert "lift_deficiency" in capsys.readouterr().err
+    assert "error: --theodorsen:" in capsys.readouterr().err  # the argument, as every input error names it
 
 
 def test_saved_flutter_result_keeps_the_lift_deficiency(tmp_path, capsys):
