@@ -231,3 +231,16 @@ def test_resume_completes_a_runs_vtk_series_cut_short(tmp_path, capsys):
     assert (run / "history.pvd").is_file()
     assert len(list((run / "history_vtu").glob("*.vtu"))) == len(frames)
     capsys.readouterr()
+
+
+def test_resume_refuses_a_limit_cycle_sweep_of_other_inputs(tmp_path, capsys):
+    """Its runs are named by speed: without the sweep's digest a resume with other speeds, or
+    another case, would take the runs it finds for its own."""
+    out = str(tmp_path / "L")
+    argv = [*LCO[:-6], "--t-end", "0.05", "--perturb", "tip-velocity=0.1", "--direction", "up", "--out", out]
+    assert main([*argv, "--speeds", "20"]) == 0
+    capsys.readouterr()
+    _refused(capsys, [*argv, "--speeds", "20,22", "--resume"], "--resume", "other inputs")
+    _refused(capsys, [*argv, "--speeds", "20", "--set", "flight.root_aoa_deg=2", "--resume"], "--resume",
+             "other inputs")
+    assert main([*argv, "--speeds", "20", "--resume"]) == 0

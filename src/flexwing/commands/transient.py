@@ -175,7 +175,7 @@ def _holds_simulate_run(folder: Path) -> bool:
 
 
 def _holds_lco_sweep(folder: Path) -> bool:
-    return (folder / "bifurcation.json").is_file() or any(
+    return (folder / "bifurcation.json").is_file() or (folder / "sweep_inputs.json").is_file() or any(
         p.is_dir() and _SWEEP_RUN.match(p.name) and (p / "run.json").is_file() for p in folder.iterdir())
 
 

@@ -4,11 +4,16 @@
 at a sequence of speeds, up the range and back down, each run starting from the previous run's
 final state, so that sub-critical branches and hysteresis show; the end of each record is
 classified by :func:`flexwing.results.limit_cycle.detect_limit_cycle`.  With a folder every run is
-written as it goes and the sweep resumes where it stopped.
+written as it goes and the sweep resumes where it stopped: ``sweep_inputs.json`` holds a digest of
+what the sweep is (the case, the speeds and directions, the time marching's options), and a
+resume with other inputs is refused, so that no run of another sweep is taken for one of this.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -49,6 +54,11 @@ def bifurcation_sweep(case, speeds: Sequence[float], *, t_end: float, dt: float 
         if d not in ("up", "down"):
             raise InputError("directions", f"unknown direction {d!r}", hint="up, down")
     up_speeds = np.sort(speeds)
+    if out is not None:
+        _check_inputs(Path(out), resume, case, dict(
+            speeds=up_speeds.tolist(), directions=list(directions), t_end=t_end, dt=dt, model=model,
+            perturbation=repr(perturbation), start_perturbation=repr(start_perturbation), window=window,
+            options={k: repr(v) for k, v in sorted(simulate_options.items())}))
     points_of = {"up": [], "down": []}
     hists = []
     prev = None
@@ -78,3 +88,27 @@ def bifurcation_sweep(case, speeds: Sequence[float], *, t_end: float, dt: float 
             if progress is not None:
                 progress(p)
     return BifurcationResult(tuple(points_of["up"]), tuple(points_of["down"]), tuple(hists))
+
+
+INPUTS = "sweep_inputs.json"
+
+
+def _check_inputs(folder: Path, resume: bool, case, inputs: dict) -> None:
+    """Write (or, resuming, compare) the digest of what the sweep in ``folder`` is."""
+    h = hashlib.sha256(repr(replace(case, source="")).encode())
+    h.update(json.dumps(inputs, sort_keys=True).encode())
+    doc = {"digest": h.hexdigest(), "speeds": inputs["speeds"], "directions": inputs["directions"]}
+    path = folder / INPUTS
+    if resume and path.exists():
+        try:
+            old = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            old = {}
+        if old.get("digest") != doc["digest"]:
+            raise InputError("--resume", f"the folder {str(folder)!r} holds a limit-cycle sweep of other inputs "
+                             f"(speeds {old.get('speeds')}, directions {old.get('directions')}; or another case or "
+                             "time-marching options)", value=str(folder),
+                             hint="resume with exactly the arguments of the interrupted sweep, or another --out")
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    write_json(path, doc)
