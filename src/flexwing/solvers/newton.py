@@ -128,7 +128,7 @@ def newton_iterations(problem: Problem, state, lam: float, options: Solver):
     first = norm
     tol = options.tolerance * max(scale, 1e-300)
     for it in range(1, options.max_iterations + 1):
-        if norm <= tol:
+        if norm <= tol and np.isfinite(norm):  # (an overflow makes both inf: not converged)
             return state, True, it - 1, norm
         if not np.isfinite(norm) or norm > 1e8 * max(first, tol):
             return state, False, it - 1, norm
@@ -156,7 +156,7 @@ def newton_iterations(problem: Problem, state, lam: float, options: Solver):
                 and (problem.increment_norm(dq) if size is None else size) <= INCREMENT_TOL
                 and np.isfinite(norm) and norm <= 10 * prev):
             return state, True, it, norm
-    return state, norm <= tol, options.max_iterations, norm
+    return state, bool(norm <= tol and np.isfinite(norm)), options.max_iterations, norm
 
 
 def solve_with_load_stepping(problem: Problem, state0, options: Solver, *, start: float = 0.0):

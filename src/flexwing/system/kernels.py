@@ -841,7 +841,7 @@ def newton_at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
     dims = np.array([n, kl, ku, 1, ld, 0], np.int32)
     d = np.empty(n)
     for it in range(1, max_iterations + 1):
-        if norm <= tol:
+        if norm <= tol and np.isfinite(norm):  # (an overflow makes both inf: not converged)
             return True, it - 1, norm
         if not np.isfinite(norm) or norm > 1e8 * max(first, tol):
             return False, it - 1, norm
@@ -874,7 +874,7 @@ def newton_at_rest(x, p, free, free_index, n1, n2, node_elem_ptr, node_elem, Eq,
         tol = tolerance * max(scale, 1e-300)
         if size <= increment_tol and np.isfinite(norm) and norm <= 10 * prev:
             return True, it, norm
-    return norm <= tol, max_iterations, norm
+    return norm <= tol and np.isfinite(norm), max_iterations, norm
 
 
 @jit
