@@ -164,6 +164,10 @@ def natural_modes(residual: Residual, state: BeamState, n: int, *, load_factor: 
     K_y, M_y, T = chart_matrices(residual, state, load_factor=load_factor, M=M)
     # unknowns without mass (nodes whose mass is all elsewhere) have no mode of their own
     n = min(n, residual.n_dof - _massless_unknowns(residual, state, M))
+    if n <= 0:  # not a bad request: a structure without inertia has no dynamics at all
+        raise InputError("mass", "the structure carries no mass (every section's and store's is zero): it has no "
+                         "natural modes, and no flutter or dynamic response", value=0.0,
+                         hint="give the sections a mass (section.mass > 0), or add a [[store]]")
     if _unloaded_free(residual, load_factor):
         w2, V = _free_modes(residual, state, K_y, M_y, n, symmetric)
     else:
