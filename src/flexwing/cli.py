@@ -106,6 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     try:  # before numpy loads: its BLAS starts with one thread (see blas_threads below)
         pin_blas_threads(1)
         analysis_threads()  # FLEXWING_THREADS read (and refused if it is not a count) before any work
+        _check_environment()
     except FlexwingError as exc:
         print(f"flexwing: error: {exc}", file=sys.stderr)
         return exc.exit_code
@@ -160,6 +161,25 @@ def _run(args, run, FlexwingError, blas_threads) -> int:
     except Exception as exc:  # a bug: its traceback follows on stderr, its name goes in the log
         run.log(f"failed: {type(exc).__name__}: {exc} (an error in flexwing; exit code 1)")
         raise
+
+
+#: the switches of the environment the tool reads, and the values each takes
+_SWITCHES = {"FLEXWING_CASE_CACHE": ("1", "0", "on", "off", "true", "false", "yes", "no")}
+
+
+def _check_environment() -> None:
+    """The environment's switches refused, before any work, when set to a value they do not take
+    (as ``FLEXWING_THREADS`` is): ``FLEXWING_KERNELS`` and ``FLEXWING_CASE_CACHE``."""
+    import os
+
+    from flexwing import compiled
+    from flexwing.errors import InputError
+
+    compiled.mode()
+    for name, allowed in _SWITCHES.items():
+        value = os.environ.get(name)
+        if value is not None and value.strip() and value.strip().lower() not in allowed:
+            raise InputError(name, f"unknown value {value!r}", value=value, hint="one of " + ", ".join(allowed))
 
 
 def _ignore_late_interrupts() -> None:

@@ -43,7 +43,12 @@ def mode() -> str:
         return "numpy"
     if m in ("numba", "1", "on", "compiled"):
         return "numba"
-    return "auto"
+    if m in ("", "auto"):
+        return "auto"
+    from flexwing.errors import InputError
+
+    raise InputError("FLEXWING_KERNELS", f"unknown value {os.environ['FLEXWING_KERNELS']!r}",
+                     value=os.environ["FLEXWING_KERNELS"], hint="numba, numpy or auto (the default)")
 
 
 def _default() -> bool:

@@ -190,3 +190,71 @@ def test_modes_and_flutter_refuse_before_they_start(capsys, argv, flag):
 def test_more_modes_than_the_model_has_is_said(capsys):
     assert main(["modes", "tang_dowell_store", "--set", "wing.elements=4", "--n", "1000"]) == 0
     assert "--n 1000: the model has 24 modes; all of them are given" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, flag, words", [
+    (["static", "hale", "--speed", "10"], "hale", ["is a free aircraft", "flexwing trim"]),
+    (["flutter", "hale", "--speeds", "5:10:2"], "hale", ["is a free aircraft", "--about trim"]),
+    (["modes", "hale", "--speeds", "10:20:2"], "hale", ["is a free aircraft", "--about trim"]),
+    (["gust", "hale", "--speed", "25"], "hale", ["is a free aircraft", "simulate --gust"]),
+    (["sweep", "hale", "--vary", "flight.speed=20,25", "--analysis", "static"], "hale", ["is a free aircraft"]),
+    (["flutter", "tang_dowell", "--about", "trim", "--speeds", "20:30:3"], "--about trim", ["not a free aircraft"]),
+    (["modes", "tang_dowell", "--about", "trim"], "--about trim", ["not a free aircraft"]),
+    (["flutter", "hale", "--about", "trim", "--approach", "linear", "--speeds", "20:30:3"], "--approach",
+     ["does not go with --about trim"]),
+    (["sweep", "tang_dowell", "--vary", "flight.speed=1,2", "--analysis", "static", "--speed", "5"], "--speed",
+     ["varies flight.speed"]),
+    (["sweep", "tang_dowell_store", "--vary", "damping.ratios=[0.01,0.02]", "--analysis", "modes"], "--vary",
+     ["a list cannot be varied"]),
+    (["gust", "tang_dowell", "--speed", "20", "--tuned-gust", "5", "--gust-velocity", "0"], "--gust-velocity",
+     ["nonzero"]),
+])
+def test_an_analysis_that_does_not_apply_to_the_case_is_refused_first(capsys, argv, flag, words):
+    """A free aircraft held for a static solve drifts as a rigid body until it has no lift (150 m
+    at 10 m/s, 'converged'); the analyses about a clamped structure refuse it, and those about
+    trim a clamped case, before any work."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"error: {flag}:" in err and "Traceback" not in err and "started" not in err, err
+    for w in words:
+        assert w in err, (w, err)
+
+
+def test_a_structure_without_mass_has_no_modes(tmp_path, capsys):
+    case = tmp_path / "z.toml"
+    case.write_text("[wing]\nspan = 0.4508\nelements = 6\n[section]\nchord = 0.0508\nGJ = 0.9539\n"
+                    "EI_flap = 0.4186\nEI_lag = 18.44\nmass = 0.0\ninertia_twist = 0.0\n")
+    for argv in (["modes", str(case), "--n", "3"], ["flutter", str(case), "--approach", "linear", "--speeds", "5:20:4"]):
+        assert main(argv) == 2
+        captured = capsys.readouterr()
+        assert "the structure carries no mass" in captured.err and "Traceback" not in captured.err
+        assert "DSYGVX" not in captured.out
+
+
+def test_an_overflow_is_not_an_equilibrium(tmp_path, capsys):
+    """A tip force of 1e200 N overflows the residual: its norm and the convergence threshold (scaled by
+    the loads) are both inf, which used to pass for converged in 0 iterations."""
+    case = tmp_path / "big.toml"
+    case.write_text("[wing]\nspan = 0.4508\nelements = 6\n[section]\nchord = 0.0508\nGJ = 0.9539\n"
+                    "EI_flap = 0.4186\nEI_lag = 18.44\nmass = 0.2351\ninertia_twist = 2.056e-5\n"
+                    "[[load]]\neta = 1.0\nforce = [0, 0, 1e200]\n")
+    assert main(["static", str(case)]) == 3
+    err = capsys.readouterr().err
+    assert "did not converge" in err and "not finite" in err
+
+
+def test_a_polar_whose_lift_falls_through_zero_is_named(tmp_path):
+    from flexwing.aero.polar import load_polar
+
+    p = tmp_path / "falling.csv"
+    p.write_text("alpha_deg,cl,cd,cm\n-4,0.4,0.01,0\n-2,0.2,0.01,0\n2,-0.2,0.01,0\n4,-0.4,0.01,0\n")
+    with pytest.raises(InputError) as err:
+        load_polar(str(p))
+    assert "falls through zero between -2 and 2 deg" in str(err.value)
+
+
+@pytest.mark.parametrize("name, value", [("FLEXWING_KERNELS", "xyz"), ("FLEXWING_CASE_CACHE", "maybe")])
+def test_an_unknown_switch_of_the_environment_is_refused(monkeypatch, capsys, name, value):
+    monkeypatch.setenv(name, value)
+    assert main(["check", "tang_dowell"]) == 2
+    assert f"error: {name}: unknown value {value!r}" in capsys.readouterr().err

@@ -73,7 +73,7 @@ def test_tuned_gust_json_and_plot(capsys, tmp_path):
 @pytest.mark.parametrize("args, fragment", [
     (["--tuned-gust", "0:2:3"], "must be 0 < value <= 10000 m"),
     (["--tuned-gust", "1:2:3", "--turbulence", "dryden"], "no --turbulence"),
-    (["--tuned-gust", "1:2:3", "--gust-velocity", "0"], "amplitude"),
+    (["--tuned-gust", "1:2:3", "--gust-velocity", "0"], "--gust-velocity: must be nonzero"),
 ])
 def test_tuned_gust_bad_input_exits_2(capsys, args, fragment):
     code, _, err = run(capsys, "gust", "tang_dowell_naca0012", "--speed", "20", *args)

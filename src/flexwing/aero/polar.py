@@ -170,6 +170,14 @@ class Polar:
         lo, hi = self.data_range
         margin = math.radians(ALPHA0_MARGIN_DEG)
         if not (lo - margin <= alpha0 <= hi + margin):
+            cl = Y[:len(a), 0]
+            falling = np.flatnonzero((cl[:-1] > 0.0) & (cl[1:] <= 0.0))
+            if falling.size:  # the table's lift crosses zero, but downwards: not a zero-lift angle
+                k = int(falling[0])
+                raise InputError(self._where(k), f"the lift falls through zero between {math.degrees(a[k]):g} and "
+                                 f"{math.degrees(a[k + 1]):g} deg (cl {cl[k]:g} to {cl[k + 1]:g}): at the "
+                                 "zero-lift angle cl must rise with alpha", value=float(cl[k]),
+                                 hint="check the sign of alpha and of cl, and the order of the columns")
             row = 0 if alpha0 < lo else len(self._lines) - 1
             raise InputError(self._where(row),
                              f"the table ({math.degrees(lo):g} .. {math.degrees(hi):g} deg) does not reach the "

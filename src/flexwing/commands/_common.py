@@ -250,6 +250,22 @@ def load_case_arg(args):
     return set_case_values(case, items) if items else case
 
 
+def require_clamped(case, args, what: str, instead: str) -> None:
+    """``what`` (e.g. "a static equilibrium") is an analysis of a clamped structure: a free aircraft
+    (a [body] table, no [[clamp]]) is refused before any work, pointing to ``instead``."""
+    if case.is_free:
+        raise InputError(str(args.case), f"is a free aircraft ([body], no [[clamp]]): {what} needs a clamped "
+                         "structure (held, a free one drifts away as a rigid body)", value=str(args.case),
+                         hint=instead)
+
+
+def require_free(case, args, option: str = "--about trim") -> None:
+    """The analyses about trim need a free aircraft: a clamped case is refused before any work."""
+    if not case.is_free:
+        raise InputError(option, f"{args.case} is not a free aircraft: a trim needs a [body] table (and no "
+                         "[[clamp]])", value=str(args.case), hint=f"leave {option} out for a clamped structure")
+
+
 def check_theodorsen(args, case) -> None:
     """``--theodorsen`` (the exact Theodorsen function in place of the Wagner lag states): only with a
     model that has those states, checked before any work."""

@@ -7,7 +7,7 @@ import numpy as np
 from flexwing.analysis.model_range import warn_if_outside
 from flexwing.commands._common import (
     COUNT, SPEED, Bounds, add_case_argument, add_number, add_range, case_heading, check_theodorsen, load_case_arg,
-    print_json, print_table, span_text,
+    print_json, print_table, require_clamped, require_free, span_text,
 )
 from flexwing.commands._output import check_outputs, save_result, save_unfinished
 from flexwing.commands._progress import command_progress, keeps_nothing
@@ -20,8 +20,8 @@ TOLERANCE = Bounds(0.0, 10.0, low_open=True, unit="m/s")
 def register(sub) -> None:
     p = sub.add_parser("flutter", help="flutter and divergence speeds (linearised eigenvalues along a speed sweep)")
     add_case_argument(p)
-    p.add_argument("--approach", default="nonlinear", choices=["linear", "self-weight", "nonlinear", "incremental"],
-                   help="prestress of the linearisation (default nonlinear)")
+    p.add_argument("--approach", default=None, choices=["linear", "self-weight", "nonlinear", "incremental"],
+                   help="prestress of the linearisation (default nonlinear; not with --about trim)")
     add_range(p, "--u0", bounds=SPEED, help="prestress speed U0 (m/s) of the incremental approach; several give the "
                                             "flutter speed versus U0 (seed Fig. 9d)")
     add_range(p, "--speeds", bounds=SPEED, min_count=2, increasing=True, default="5:60:111",
@@ -138,6 +138,7 @@ def run_flutter(args) -> int:
     from flexwing.analysis.flutter import flutter_sweep
 
     speeds, u0s = args.speeds, args.u0
+    approach_given, args.approach = args.approach, args.approach or "nonlinear"
     if args.approach == "incremental" and u0s is None:
         raise InputError("--u0", "the incremental approach needs the prestress speed", hint="e.g. --u0 20")
     if u0s is not None and args.approach != "incremental":
@@ -147,10 +148,17 @@ def run_flutter(args) -> int:
     if args.about == "trim":
         if u0s is not None or args.theodorsen:
             raise InputError("--u0" if u0s is not None else "--theodorsen", "does not go with --about trim")
-        return _flutter_about_trim(args, load_case_arg(args), speeds)
+        if approach_given is not None:
+            raise InputError("--approach", "does not go with --about trim: the eigenvalues are those about each "
+                             "speed's trim in flight", value=args.approach, hint="leave --approach out")
+        case = load_case_arg(args)
+        require_free(case, args)
+        return _flutter_about_trim(args, case, speeds)
     if args.rigid:
         raise InputError("--rigid", "belongs to --about trim", hint="add --about trim (a free aircraft)")
     case = load_case_arg(args)
+    require_clamped(case, args, "a flutter sweep about the static equilibrium",
+                    "flutter --about trim sweeps the free aircraft about its trim")
     check_theodorsen(args, case)
     if u0s is not None and u0s.size > 1:
         return _flutter_versus_u0(args, case, speeds, u0s)

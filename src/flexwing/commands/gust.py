@@ -6,7 +6,7 @@ import numpy as np
 
 from flexwing.commands._common import (
     SPEED, SPEED_POSITIVE, Bounds, add_case_argument, add_number, add_range, case_heading, load_case_arg, print_json,
-    print_table,
+    print_table, require_clamped,
 )
 from flexwing.commands._output import check_outputs, save_result
 from flexwing.commands._progress import command_progress
@@ -103,6 +103,8 @@ def run_gust(args) -> int:
                          hint="run the frequency response and the discrete gusts separately")
     check_outputs(args)
     case = load_case_arg(args)
+    require_clamped(case, args, "the gust response about the static equilibrium",
+                    "flexwing simulate --gust flies the free aircraft through a gust")
     speed = case.flight.speed if args.speed is None else args.speed
     if not speed > 0:
         raise InputError("--speed", f"a gust response needs a speed > 0 (m/s), got {speed:g}", value=speed,
@@ -154,6 +156,9 @@ def _run_tuned(args, case, speed) -> int:
     from flexwing.analysis.gust_response import OUTPUTS, tuned_gust
 
     H = args.tuned_gust
+    if args.gust_velocity == 0.0:  # (its range is -50..50 m/s; a gust of nothing has no peaks)
+        raise InputError("--gust-velocity", "must be nonzero, got 0", value=args.gust_velocity,
+                         hint="e.g. --gust-velocity 1 (m/s)")
     progress = command_progress(args, "gust", out=args.out)
     with progress.stage("tuned one-minus-cosine gusts", None):
         res = tuned_gust(case, speed=speed, gradients_m=H,

@@ -7,7 +7,7 @@ import numpy as np
 from flexwing.analysis.model_range import warn_if_outside
 from flexwing.commands._common import (
     COUNT, SPAN_FRACTION, SPEED, add_case_argument, add_number, add_range, case_heading, check_theodorsen,
-    load_case_arg, print_json, print_table, span_text,
+    load_case_arg, print_json, print_table, require_clamped, require_free, span_text,
 )
 from flexwing.commands._output import check_outputs, note, save_result, save_unfinished
 from flexwing.commands._progress import command_progress, keeps_nothing
@@ -122,9 +122,10 @@ def _not_converged(res, where: str = "") -> ConvergenceError:
     if not math.isfinite(res.residual_norm):  # an overflow, not a hard equilibrium
         hint = "the residual is not finite (an overflow): a value of the case may lie far outside a physical range"
     elif res.speed:
-        hint = "the speed may be past divergence"
+        hint = "the speed may be past divergence, or the structure too soft for its loads"
     else:
-        hint = "the load may be too large for the load steps allowed; enable [solver] adaptive or raise max_cutbacks"
+        hint = ("the load may be too large for the structure, or for the load steps allowed ([solver] adaptive, "
+                "max_cutbacks)")
     return ConvergenceError(
         f"static equilibrium{U} did not converge{where}: reached load level {res.load_level:.4g}, "
         f"residual {res.residual_norm:.3e} ({res.message}); likely cause: {hint}", result=res)
@@ -137,6 +138,7 @@ def run_static(args) -> int:
         raise InputError("--speed", "give either --speed or --speeds, not both")
     check_outputs(args)
     case = load_case_arg(args)
+    require_clamped(case, args, "a static equilibrium", "flexwing trim finds its equilibrium in flight")
     tip = tip_member(case, args.tip)
     heading = case_heading(case, args) + (" (linear structure)" if args.linear_structure else "")
     tip_word = "tip" if tip is None else f"{tip} tip"
@@ -278,6 +280,7 @@ def stability_document(res) -> dict:
 def _modes_about_trim(args, case) -> int:
     from flexwing.analysis.flight import stability_sweep
 
+    require_free(case, args)
     if args.undeformed or args.store_eta is not None or args.theodorsen:
         key = "--undeformed" if args.undeformed else "--store-eta" if args.store_eta is not None else "--theodorsen"
         raise InputError(key, "does not go with --about trim")
@@ -323,6 +326,8 @@ def _modes_versus_speed(args, case) -> int:
     from flexwing.analysis.flutter import modes_sweep
 
     speeds = args.speeds
+    require_clamped(case, args, "a sweep of the frequencies versus speed about the static equilibrium",
+                    "modes --about trim --speeds ... gives them about the trim in flight")
     check_theodorsen(args, case)
     if len(speeds) < 2:  # (one speed is a natural-modes run: --speed with --about trim, or --set flight.speed)
         raise InputError("--speeds", f"frequencies versus speed need at least two speeds, got {len(speeds)}",

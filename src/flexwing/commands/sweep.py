@@ -9,7 +9,7 @@ import numpy as np
 
 from flexwing.commands._common import (
     COUNT, DURATION, SPEED, TIME_STEP, Bounds, add_case_argument, add_number, add_range, case_heading, load_case_arg,
-    parse_range, print_json, print_table,
+    parse_range, print_json, print_table, require_clamped,
 )
 from flexwing.commands._output import check_outputs, save_result
 from flexwing.commands._progress import command_progress
@@ -62,6 +62,10 @@ def parse_vary(items: list[str]) -> dict[str, list]:
     for item in items:
         key, sep, spec = item.partition("=")
         key, spec = key.strip(), spec.strip()
+        if spec.startswith("["):
+            raise InputError("--vary", f"{key}: a key whose value is a list cannot be varied (SPEC is split at its "
+                             f"commas), got {spec!r}", value=item,
+                             hint="vary one of its entries (e.g. damping.ratios.0=0.01,0.02), or run each list")
         if not sep or not key or not spec:
             raise InputError("--vary", f"cannot read {item!r}", value=item,
                              hint="write KEY=SPEC, e.g. store.0.eta=0.25:1:16 or section.GJ=0.8,0.9,1.0")
@@ -108,6 +112,11 @@ def run_sweep(args) -> int:
 
         parse_perturbations(args.perturb, "--perturb", case)  # finite and within its limit, before any point runs
     vary = parse_vary(args.vary)
+    if args.analysis in ("static", "flutter"):
+        require_clamped(case, args, f"a {args.analysis} sweep", "--analysis simulate flies the free aircraft")
+    if args.speed is not None and "flight.speed" in vary:  # the option would take the swept key's place
+        raise InputError("--speed", "the sweep varies flight.speed: --speed would replace it at every point",
+                         value=args.speed, hint="leave --speed out")
     progress = command_progress(args, "sweep", out=args.out)
     with ExitStack() as stack:
         stage = []
