@@ -5,8 +5,9 @@ free-text preamble (as written by XFOIL; also kept), a header line naming the co
 optional line of dashes, then one row per angle of attack.  Columns are found by name, case
 and punctuation ignored: ``alpha_deg`` / ``alpha`` / ``aoa`` (degrees; ``alpha_rad`` in
 radians), ``cl``, ``cd``, ``cm`` (about the quarter chord, nose-up positive).  ``cd`` and
-``cm`` may be missing: they are then zero and a note says so in the provenance.  Every error
-is an :class:`~flexwing.errors.InputError` whose key is ``FILE:LINE``.
+``cm`` may be missing: they are then zero and a note says so in the provenance.  A column is
+named once, and ``cd`` is never below zero.  Every error is an
+:class:`~flexwing.errors.InputError` whose key is ``FILE:LINE``.
 """
 
 from __future__ import annotations
@@ -112,6 +113,12 @@ def read_columns(path) -> ColumnFile:
                                       "e.g. 'alpha_deg,cl,cd,cm'")
             normed = [_norm(tok) for tok in tokens]
             if any(n in _ALPHA_DEG | _ALPHA_RAD for n in normed):
+                for j, n in enumerate(normed):
+                    first = normed.index(n)
+                    if n and first < j:
+                        raise InputError(f"{where}:{number}", f"column {tokens[j].strip()} is given twice "
+                                         f"(columns {first + 1} and {j + 1} of the header)", value=line,
+                                         hint="name each column once")
                 names = normed
                 labels = tuple(tok.strip() for tok in tokens)
                 header_line = number
@@ -188,6 +195,8 @@ def read_polar_table(path) -> PolarTable:
     if cd is None:
         notes.append("No cd column in the file: cd = 0 assumed by flexwing.")
         cd = zeros
+    else:
+        _check_drag(cf, cd)
     if cm is None:
         notes.append("No cm column in the file: cm assumed by flexwing from a centre of pressure that moves "
                      "from the quarter chord (attached flow, cm = 0) to mid-chord at 90 deg, "
@@ -195,6 +204,16 @@ def read_polar_table(path) -> PolarTable:
         cm = missing_moment(alpha_deg, cf.columns["cl"], cd)
     return PolarTable(cf.path, alpha_deg, cf.columns["cl"], cd, cm, cf.lines, cf.header_line,
                       cf.comments + tuple(notes), tuple(notes))
+
+
+def _check_drag(cf: ColumnFile, cd: np.ndarray) -> None:
+    """A drag coefficient is never below zero."""
+    bad = np.nonzero(cd < 0.0)[0]
+    if bad.size:
+        i = bad[0]
+        label = cf.labels[cf.names.index("cd")] if cf.labels else "cd"
+        raise InputError(f"{cf.path}:{cf.lines[i]}", f"{label} = {cd[i]:g} is below zero: a drag coefficient is "
+                         f"zero or more", value=float(cd[i]), hint="check the sign and the column order")
 
 
 def missing_moment(alpha_deg, cl, cd):
@@ -223,6 +242,8 @@ def merge_polar_files(cl_path, cd_path, cm_path, *, step_deg: float = 0.5) -> st
         if key not in cf.columns:
             raise InputError(f"{cf.path}:{cf.header_line}", f"missing column '{key}'", value=cf.header)
         _check_alpha(cf, a)
+        if key == "cd":
+            _check_drag(cf, cf.columns[key])
         curves[key] = PchipInterpolator(a, cf.columns[key])
         lo, hi = max(lo, a[0]), min(hi, a[-1])
     inner = np.arange(math.ceil(lo / step_deg) * step_deg, hi, step_deg)

@@ -87,7 +87,7 @@ def _strip_polars(case: Case, beam: BeamModel | None):
             try:
                 cache[name] = load_polar(name)
             except InputError as exc:
-                raise InputError(key, exc.message, value=name, hint=exc.hint) from None
+                raise InputError(key, f"{exc.key}: {exc.message}", value=name, hint=exc.hint) from None
         return cache[name]
 
     single = case.is_single_wing
@@ -111,7 +111,7 @@ def _strip_polars(case: Case, beam: BeamModel | None):
         try:
             out.append(a if names[k] == names[k + 1] else blend_polars(a, b, float(np.clip(w, 0.0, 1.0))))
         except InputError as exc:
-            raise InputError(keys[k + 1], exc.message, value=names[k + 1], hint=exc.hint) from None
+            raise InputError(keys[k + 1], f"{exc.key}: {exc.message}", value=names[k + 1], hint=exc.hint) from None
     return out
 
 

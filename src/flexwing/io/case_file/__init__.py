@@ -121,7 +121,10 @@ def case_to_toml(case: Case) -> str:
 def set_case_value(case: Case, key: str, value: Any) -> Case:
     """``case`` with the value at dotted ``key`` replaced (``"store.0.eta"``, ``"store[0].eta"``,
     ``"section.GJ"``, ``"flight.root_aoa_deg"``, ``"wing.elements"``; the members of a structure by
-    name: ``"member.outboard.section.GJ"``, ``"member.outboard.elements"``), validated like a file."""
+    name: ``"member.outboard.section.GJ"``, ``"member.outboard.elements"``), validated like a file.
+    An entry named by its name sets every entry of that name: ``"control.aileron.cl_delta"`` both
+    ailerons, ``"thrust.motors.magnitude"`` every motor called ``motors`` (by index, one entry:
+    ``"control.1.cl_delta"``)."""
     from flexwing.io.case_file.convert import _plain, case_to_document
     from flexwing.io.case_file.overrides import _assign, _split_key
 

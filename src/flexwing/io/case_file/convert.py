@@ -105,9 +105,13 @@ def _table(obj, model: type[BaseModel]) -> dict:
 
 
 def _written_as_wing(case: Case) -> bool:
-    """Whether the case is what a ``[wing]`` table describes (and is written so)."""
+    """Whether the case is what a ``[wing]`` table describes (and is written so): one member
+    ``wing`` clamped at its root, with strips of the case's airfoil; a ``[wing]`` may carry
+    ``[[control]]`` surfaces and ``[[thrust]]`` forces (:attr:`Case.is_single_wing` says no to them)."""
     m = case.members[0]
-    return case.is_single_wing and m.name == WING and m.aero and m.airfoil is None
+    one_clamped = (len(case.members) == 1 and not case.joints and len(case.clamps) == 1 and case.body is None
+                   and case.clamps[0].at == MemberPoint(m.name, 0.0))
+    return one_clamped and m.name == WING and m.aero and m.airfoil is None
 
 
 def _section_keys(holder: dict, sections, prefix: str = "") -> None:

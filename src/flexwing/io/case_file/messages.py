@@ -4,6 +4,7 @@ another table, a number written as a string)."""
 
 from __future__ import annotations
 
+import datetime
 import re
 from dataclasses import dataclass
 from typing import Any, Literal, get_args, get_origin
@@ -94,14 +95,18 @@ def _syntax_problem(message: str, text: str) -> Problem:
 def _key_lines(text: str) -> dict[str, int]:
     """First line of every table header and key assignment, by dotted key (``store[1].eta``)."""
     lines: dict[str, int] = {}
-    table, counts = "", {}
+    table, latest = "", {}  # latest: the index of the last entry of each array of tables so far
     for n, raw in enumerate(text.splitlines(), 1):
         h = _HEADER.match(raw)
         if h:
-            name = h.group(2).strip()
-            if h.group(1) == "[[":
-                counts[name] = counts.get(name, -1) + 1
-                name = f"{name}[{counts[name]}]"
+            segments = [seg.strip() for seg in h.group(2).split(".")]
+            name = ""  # "member.sections" in the second [[member]]: member[1].sections[i]
+            for k, seg in enumerate(segments):
+                name = f"{name}.{seg}" if name else seg
+                if k == len(segments) - 1 and h.group(1) == "[[":
+                    latest[name] = latest.get(name, -1) + 1
+                if name in latest:
+                    name = f"{name}[{latest[name]}]"
             table = name
             lines.setdefault(table, n)
             continue
@@ -182,7 +187,8 @@ def _expected(bare) -> str:
 
 def _kind(value) -> str:
     for t, word in ((bool, "a boolean"), (int, "an integer"), (float, "a number"), (str, "a string"),
-                    (list, "an array"), (dict, "a table")):
+                    (list, "an array"), (dict, "a table"), (datetime.datetime, "a date-time"),
+                    (datetime.date, "a date"), (datetime.time, "a time")):
         if isinstance(value, t):
             return word
     return type(value).__name__
@@ -222,6 +228,8 @@ def _type_hint(where: _Where, value, expected: str) -> str | None:
         return f"write {int(value)}"
     if isinstance(value, bool) and expected in ("a number", "an integer"):
         return "a boolean is not a number"
+    if isinstance(value, (datetime.date, datetime.time)) and expected == "a string in quotes":
+        return f'TOML reads {_show(value)} as {_kind(value)}: write it in quotes, "{_show(value)}"'
     written = TABLES.get(where.name, ("",))[0] if where.owner is CaseDocument else ""
     if expected == "an array of tables" and isinstance(value, dict):
         return f"write {written} (double brackets), once per entry"

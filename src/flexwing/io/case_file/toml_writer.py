@@ -3,6 +3,7 @@ vectors, full-precision floats."""
 
 from __future__ import annotations
 
+import datetime
 import numbers
 import re
 
@@ -38,6 +39,8 @@ def toml_value(v, *, inline: bool = False) -> str:
         return repr(float(v))
     if isinstance(v, str):
         return _string(v)
+    if isinstance(v, (datetime.date, datetime.time)):  # TOML's dates and times (a datetime is a date)
+        return v.isoformat()
     if isinstance(v, dict):
         return "{" + ", ".join(f"{_key(k)} = {toml_value(x, inline=True)}" for k, x in v.items() if x is not None) + "}"
     if isinstance(v, (list, tuple)):

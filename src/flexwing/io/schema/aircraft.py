@@ -108,9 +108,12 @@ def check_aircraft(doc, names: dict[str, int], where) -> None:
             where(doc.body.reference, ("body", "reference"))
     for i, c in enumerate(doc.control):
         if c.member not in names:
+            if doc.wing is not None:
+                raise problem("names no member: the member of a [wing] case is `wing`", at=("control", i, "member"),
+                              value=c.member, hint='member = "wing"')
             raise problem("names no member", at=("control", i, "member"), value=c.member,
                           hint=did_you_mean(c.member, names) or "members: " + ", ".join(names))
-        if not doc.member[names[c.member]].aero:
+        if doc.wing is None and not doc.member[names[c.member]].aero:  # a [wing] always carries strips
             raise problem("is a member without strips (aero = false): a control surface needs them",
                           at=("control", i, "member"), value=c.member)
     controls = list(dict.fromkeys(c.name for c in doc.control))

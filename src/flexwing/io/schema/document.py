@@ -103,8 +103,14 @@ def _check_structure(doc: "CaseDocument") -> None:
 
     size = max(float(np.ptp(np.asarray(m.reference_line, float), axis=0).max()) for m in doc.member) or 1.0
     links = {n: set() for n in names}
+    tied = {}  # the two points of each joint, either way round -> the joint's index
     for i, j in enumerate(doc.joint):
         (na, ea), (nb, eb) = (where(p, ("joint", i, "at", k)) for k, p in enumerate(j.at))
+        pair = frozenset(((na, ea), (nb, eb)))
+        if pair in tied:
+            raise problem(f"ties the same two points as joint[{tied[pair]}]: one joint given twice",
+                          at=("joint", i, "at"), value=j.at, hint=f"remove joint[{i}] or joint[{tied[pair]}]")
+        tied[pair] = i
         gap = float(np.linalg.norm(position(na, ea) - position(nb, eb)))
         if gap > 1e-6 * size:
             raise problem(f"the two points are {gap:.4g} m apart: a joint ties coincident points", at=("joint", i, "at"),

@@ -10,7 +10,8 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from flexwing.io.schema.common import (INERTIA_DESCRIPTION, INERTIA_MODELS, NO_VALUE, InertiaKind, Table, Vec3,
                                        _member_name, check_inertia, check_line, key, problem)
-from flexwing.io.schema.tables import SectionTable, StationTable, check_stations, resolve_airfoil
+from flexwing.io.schema.tables import (SectionTable, StationTable, check_polar_file, check_stations,
+                                       resolve_airfoil)
 
 
 class MemberTable(Table):
@@ -39,7 +40,7 @@ class MemberTable(Table):
     @field_validator("airfoil")
     @classmethod
     def _member_airfoil(cls, value, info: ValidationInfo):
-        return None if value is None else resolve_airfoil(value, info)
+        return None if value is None else check_polar_file(value, resolve_airfoil(value, info))
 
     @model_validator(mode="after")
     def _one_of_section_or_sections(self):

@@ -128,6 +128,29 @@ def resolve_airfoil(value: str, info: ValidationInfo) -> str:
                   f"({path.resolve()} {where})", value=value, hint=did_you_mean(value, BUILTIN_AIRFOILS))
 
 
+def check_polar_file(value: str, path: str) -> str:
+    """``path`` (``value`` resolved by :func:`resolve_airfoil`) if it is a built-in name or a
+    readable polar file; else the polar's error, its file and line included.  The airfoils of
+    members and stations are read here: their errors would otherwise surface where the strips
+    are built, under the key alone."""
+    if path in BUILTIN_AIRFOILS:
+        return path
+    from flexwing.errors import InputError
+
+    try:
+        from flexwing.aero.polar import load_polar as read
+    except ImportError:  # the polar library is not part of this build: the file's layout at least
+        try:
+            from flexwing.aero.polar_io import read_polar_table as read
+        except ImportError:
+            return path
+    try:
+        read(path)
+    except InputError as exc:
+        raise problem(f"is not a readable polar: {exc.key}: {exc.message}", value=value, hint=exc.hint) from None
+    return path
+
+
 class _Station(Table):
     eta: float = key("span fraction of this station (0 root, 1 tip); first 0, last 1, ascending",
                      unit="span fraction", ge=0, le=1)
@@ -139,7 +162,7 @@ class _Station(Table):
     @field_validator("airfoil")
     @classmethod
     def _station_airfoil(cls, value, info: ValidationInfo):
-        return None if value is None else resolve_airfoil(value, info)
+        return None if value is None else check_polar_file(value, resolve_airfoil(value, info))
 
 
 class StationTable(SectionTable, _Station):
