@@ -258,3 +258,15 @@ def test_an_unknown_switch_of_the_environment_is_refused(monkeypatch, capsys, na
     monkeypatch.setenv(name, value)
     assert main(["check", "tang_dowell"]) == 2
     assert f"error: {name}: unknown value {value!r}" in capsys.readouterr().err
+
+
+def test_a_command_without_progress_that_wrote_results_ends_its_log_too(tmp_path, capsys):
+    """A single static solve has no progress to report, but its folder gets the final line as every
+    other command's does; a command refused before any work writes nothing there."""
+    out = tmp_path / "s"
+    assert main(["static", "tang_dowell_store", "--set", "wing.elements=4", "--speed", "10", "--out", str(out)]) == 0
+    assert (out / "flexwing.log").read_text().splitlines()[-1] == "flexwing static: finished (exit code 0)"
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    assert main(["static", "tang_dowell_store", "--speed", "nan", "--out", str(out)]) == 2
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
+    capsys.readouterr()

@@ -460,8 +460,11 @@ class CommandRun:
         return "; ".join(parts)
 
     def log(self, text: str) -> None:
-        """Append ``flexwing COMMAND: text`` to the run's logs (the final line)."""
-        for path in self.logs:
+        """Append ``flexwing COMMAND: text`` to the run's logs (the final line); a command without
+        progress of its own (a single static solve) that wrote its results into ``--out`` gets its log
+        there too (a command refused before any work writes nothing into the folder)."""
+        logs = self.logs or ([self.out / LOG_NAME] if self.out is not None and self.kept else [])
+        for path in logs:
             try:
                 with open(path, "a", encoding="utf-8") as fh:
                     fh.write(f"flexwing {self.command}: {text}\n")
