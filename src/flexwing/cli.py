@@ -119,17 +119,19 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     from flexwing.commands._progress import command_run
-    from flexwing.numerics import blas_threads
 
     with command_run(args.command, args) as run:
-        code = _run(args, run, FlexwingError, blas_threads)
+        code = _run(args, run)
     if argv is None:  # the program itself: it ends now
         _ignore_late_interrupts()
     return code
 
 
-def _run(args, run, FlexwingError, blas_threads) -> int:
+def _run(args, run) -> int:
     """The command, its final status said (on stderr and in its log); the exit code."""
+    from flexwing.errors import FlexwingError
+    from flexwing.numerics import blas_threads
+
     say = lambda text: print(f"flexwing {args.command}: {text}", file=sys.stderr)  # noqa: E731
     try:
         # the analyses work on small dense matrices: one BLAS thread is faster and deterministic

@@ -259,11 +259,16 @@ def require_clamped(case, args, what: str, instead: str) -> None:
                          hint=instead)
 
 
-def require_free(case, args, option: str = "--about trim") -> None:
-    """The analyses about trim need a free aircraft: a clamped case is refused before any work."""
+def require_free(case, args, option: str | None = "--about trim",
+                 instead: str = "flexwing static solves a clamped structure") -> None:
+    """A trim, and the analyses about it, need a free aircraft: a clamped case is refused before any
+    work (the error names ``option``, or the case when the command itself is the trim)."""
     if not case.is_free:
-        raise InputError(option, f"{args.case} is not a free aircraft: a trim needs a [body] table (and no "
-                         "[[clamp]])", value=str(args.case), hint=f"leave {option} out for a clamped structure")
+        what = "is not a free aircraft: a trim needs a [body] table (and no [[clamp]])"
+        if option is None:
+            raise InputError(str(args.case), what, value=str(args.case), hint=instead)
+        raise InputError(option, f"{args.case} {what}", value=str(args.case),
+                         hint=f"leave {option} out for a clamped structure")
 
 
 def check_theodorsen(args, case) -> None:

@@ -145,8 +145,8 @@ def _parse_sets(items) -> dict:
 
 
 def _check_constants(constants: dict, given: dict) -> None:
-    """The model constants of --set checked before any work, the error naming ``--set NAME`` and
-    the value given (the model's own check names ``aero.NAME``)."""
+    """The model constants of --set checked before any work, the error naming ``--set NAME`` (the
+    model's own check names ``aero.NAME``; its message gives the value)."""
     from flexwing.aero.models import make_constants
 
     try:
@@ -155,12 +155,8 @@ def _check_constants(constants: dict, given: dict) -> None:
         name = exc.key.removeprefix("aero.")
         if name == "A1" and "A1" not in given and "A2" in given:
             name = "A2"  # A1 + A2 < 1: name the one that was given
-        if name not in given or exc.value == name:  # not a --set name, or an unknown one (named already)
-            raise InputError(f"--set {name}" if name in given else exc.key, exc.message, value=exc.value,
-                             hint=exc.hint) from None
-        got = f"A1 = {exc.value[0]:g}, A2 = {exc.value[1]:g}" if isinstance(exc.value, tuple) else given[name]
-        message = exc.message if got in exc.message else f"{exc.message}, got {got}"
-        raise InputError(f"--set {name}", message, value=given[name], hint=exc.hint) from None
+        key = f"--set {name}" if name in given else exc.key
+        raise InputError(key, exc.message, value=given.get(name, exc.value), hint=exc.hint) from None
 
 
 #: the motions of ``flexwing section`` and the options each reads, with the options' defaults

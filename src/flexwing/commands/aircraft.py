@@ -6,7 +6,7 @@ import numpy as np
 
 from flexwing.commands._common import (
     SPEED_POSITIVE, Bounds, add_case_argument, add_number, add_range, case_heading, load_case_arg, print_json,
-    print_table, span_text,
+    print_table, require_free, span_text,
 )
 from flexwing.commands._output import check_outputs, save_result
 from flexwing.commands._progress import command_progress
@@ -67,9 +67,7 @@ def run_trim(args) -> int:
         raise InputError("--speed", "give either --speed or --speeds, not both")
     check_outputs(args)
     case = load_case_arg(args)
-    if not case.is_free:
-        raise InputError(str(args.case), "is not a free aircraft: trim needs a [body] table (and no [[clamp]])",
-                         hint="flexwing static solves a clamped structure")
+    require_free(case, args, option=None)
     heading = case_heading(case, args) + (" (rigid)" if args.rigid else "")
     if args.speeds is not None:
         progress = command_progress(args, "trim", out=args.out)

@@ -159,7 +159,6 @@ def run_static(args) -> int:
                             unit="speeds", result=list(done), case=case)
             raise
         doc = _path_document(path, tip)
-        tips = [_tip(r, tip) for r in path]
         warn_if_outside(path, where="on the path")
         save_result(args, "static_path", doc, result=path, case=case)
         if args.plot:
@@ -170,7 +169,8 @@ def run_static(args) -> int:
             print_json(doc)
         else:
             print_table(["U (m/s)", "converged", "ux (m)", "uy (m)", "uz (m)", f"{tip_word} twist (deg)"],
-                        [[r.speed, r.converged, *d, tw] for r, (_, d, tw) in zip(path, tips)],
+                        [[row["speed"], row["converged"], *row["tip_displacement"], row["tip_twist_deg"]]
+                         for row in doc["path"]],
                         title=f"{heading}: static path over {span_text(speeds, 'm/s')} ({len(speeds)} speeds)")
         failed = [r.speed for r in path if not r.converged]
         if failed:

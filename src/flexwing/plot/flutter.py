@@ -30,21 +30,12 @@ def _case_of(result, case=None):
     return None
 
 
-def _oscillatory(result) -> np.ndarray:
-    return result.oscillatory
-
-
-def branch_labels(result) -> list[str]:
-    """A unique label per branch (:meth:`flexwing.results.flutter.FlutterResult.branch_labels`)."""
-    return result.branch_labels()
-
-
 def flutter_branch(result) -> int | None:
     """Index of the branch that goes unstable at the flutter speed (None without flutter)."""
     if result.flutter_speed is None:
         return None
     zeta = result.damping_ratio
-    osc = _oscillatory(result)
+    osc = result.oscillatory
     cands = []
     for j in range(zeta.shape[1]):
         if not osc[j]:
@@ -58,8 +49,8 @@ def flutter_branch(result) -> int | None:
 
 
 def _select(result, branches, n_branches: int, include_real: bool) -> list[int]:
-    labels = branch_labels(result)
-    osc = _oscillatory(result)
+    labels = result.branch_labels()
+    osc = result.oscillatory
     if branches is not None:
         out = []
         for b in branches:
@@ -151,8 +142,8 @@ def plot_vg(result, *, ax=None, file=None, branches=None, n_branches: int = 6, d
         fig = axs[0].figure
     U = result.speeds
     sel = _select(result, branches, n_branches, include_real=damping == "growth")
-    labels = branch_labels(result)
-    osc = _oscillatory(result)
+    labels = result.branch_labels()
+    osc = result.oscillatory
     colours = branch_colours(len(sel))
     fb = flutter_branch(result)
     for j, col in zip(sel, colours):
@@ -223,7 +214,7 @@ def plot_root_locus(result, *, ax=None, file=None, branches=None, n_branches: in
     fig, ax = axes(ax, figsize=figsize)
     U = result.speeds
     sel = _select(result, branches, n_branches, include_real=False)
-    labels = branch_labels(result)
+    labels = result.branch_labels()
     cmap = matplotlib.colormaps["viridis"]
     norm = matplotlib.colors.Normalize(U.min(), U.max() if U.max() > U.min() else U.min() + 1)
     fmax = 0.0
