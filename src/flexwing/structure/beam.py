@@ -338,11 +338,14 @@ def _inertia_arrays(beam: BeamModel):
     return got
 
 
-def external_forces(beam: BeamModel, state: BeamState, *, gravity_scale: float = 1.0, load_scale: float = 1.0) -> np.ndarray:
-    """Gravity on the lumped bodies and the prescribed point loads, (n_node, 6)."""
+def external_forces(beam: BeamModel, state: BeamState, *, gravity_scale: float = 1.0, load_scale: float = 1.0,
+                    g: np.ndarray | None = None) -> np.ndarray:
+    """Gravity on the lumped bodies and the prescribed point loads, (n_node, 6); ``g`` the gravity
+    vector (default: the model's, ``beam.gravity``)."""
     f = np.zeros(state.x.shape[:-1] + (6,), dtype=np.result_type(state.x, state.p, float))
-    if gravity_scale != 0.0 and np.any(beam.gravity):
-        g = gravity_scale * beam.gravity
+    gravity = beam.gravity if g is None else np.asarray(g, float)
+    if gravity_scale != 0.0 and np.any(gravity):
+        g = gravity_scale * gravity
         K = compiled.kernels("structure")
         if K is not None:
             _, _, mass = _inertia_arrays(beam)

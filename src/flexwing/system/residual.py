@@ -134,10 +134,13 @@ class Residual:
         out.dead_load = np.asarray(load, float)
         return out
 
-    def with_inputs(self, *, deflections=None, thrust=None, control_input=None, steady_motion=None) -> "Residual":
+    def with_inputs(self, *, deflections=None, thrust=None, control_input=None, steady_motion=None,
+                    gravity=None) -> "Residual":
         """This residual with other control deflections (rad, in the order of the case's controls),
         thrust magnitudes (N, per thrust name), a control input in time or a steady rotation; any
-        may be complex (complex-step tangents with respect to them)."""
+        may be complex (complex-step tangents with respect to them).  ``gravity`` (m/s^2, (3,),
+        real) replaces the gravity vector (a path that climbs or descends turns it in the frame of
+        the flight, :func:`flexwing.analysis.trim.path_gravity`); the residual is linear in it."""
         import copy
 
         out = copy.copy(self)
@@ -149,6 +152,8 @@ class Residual:
             out.control_input = control_input
         if steady_motion is not None:
             out.steady_motion = steady_motion
+        if gravity is not None:
+            out.g = np.array(gravity, float) if self.gravity_on else np.zeros(3)
         return out
 
     def control_increments(self, t: float = 0.0):
@@ -382,7 +387,7 @@ class Residual:
             applied = None
         else:
             applied = external_forces(self.beam, state, gravity_scale=lam if self.gravity_on else 0.0,
-                                      load_scale=0.0)
+                                      load_scale=0.0, g=self.g)
             if self.point_loads:
                 applied = applied + external_forces(self.beam, state, gravity_scale=0.0, load_scale=lam)
             thrust = self._thrust_loads(state)
@@ -632,8 +637,8 @@ class Residual:
     def _weight(self, load_factor: float) -> tuple:
         """(g, on): the gravity the static residual applies at ``load_factor``, and whether any."""
         scale = load_factor if self.gravity_on else 0.0
-        on = bool(scale != 0.0 and np.any(self.beam.gravity))
-        return (np.asarray(scale * self.beam.gravity, float) if on else np.zeros(3)), on
+        on = bool(scale != 0.0 and np.any(self.g))
+        return (np.asarray(scale * self.g, float) if on else np.zeros(3)), on
 
     def _fused_beam_data(self) -> tuple:
         """The structure's arrays of the fused kernels (kept on the beam model): (free nodes, each
