@@ -64,6 +64,29 @@ def test_trim_text_and_files(tmp_path, capsys):
     assert back.controls["elevator"] == pytest.approx(doc["controls"]["elevator"], rel=1e-12)
 
 
+def test_trim_of_a_glider_reports_its_glide_and_keeps_it_in_the_files(tmp_path, capsys):
+    """The motor's magnitude given as 0: no thrust to trim, so the path angle is trimmed (a glide);
+    the text, the JSON and the result files carry it, and the file reads back the same glide."""
+    glide = ["trim", CASE, "--speed", "20", "--set", "thrust.motor.magnitude=0"]
+    doc = _json(capsys, glide + ["--json"])
+    assert doc["converged"] and doc["path_angle_deg"] < 0 and doc["thrust"] == {"motor": 0.0}
+    assert doc["glide_ratio"] == pytest.approx(1 / np.tan(np.radians(-doc["path_angle_deg"])), rel=1e-12)
+    assert doc["sink_rate"] == pytest.approx(20 * np.sin(np.radians(-doc["path_angle_deg"])), rel=1e-12)
+    level = _json(capsys, ["trim", CASE, "--speed", "20", "--json"])
+    assert level["path_angle_deg"] == 0.0 and level["glide_ratio"] is None
+    out = tmp_path / "g"
+    assert main(glide + ["--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "trim, glide at U = 20 m/s" in text and "glide ratio" in text and "unbalanced" not in text
+    from flexwing.io.results import read_result
+
+    back = read_result(out / "trim.nc")
+    assert back.path_angle_deg == pytest.approx(doc["path_angle_deg"], rel=1e-12) and "path_angle" in back.trimmed
+    assert "path_angle_deg" in (out / "trim_trim.csv").read_text().splitlines()[0]
+    climb = _json(capsys, ["trim", CASE, "--speed", "20", "--set", "thrust.motor.magnitude=20", "--json"])
+    assert climb["path_angle_deg"] > 0 and climb["sink_rate"] < 0
+
+
 def test_trim_of_a_clamped_wing_is_an_input_error(capsys):
     assert main(["trim", "patil", "--speed", "20"]) == 2
     err = capsys.readouterr().err

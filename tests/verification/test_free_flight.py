@@ -71,13 +71,19 @@ MASS, X_CG = 40.6, (4.0 * 2.0 + 1.0 * 4.0 + 0.6 * -0.6 + 15.0 * -1.2) / 40.6
 G, RHO, CD_FLAP = 9.80665, 1.225, 0.05
 
 
-def hand_trim(U: float, n: float = 1.0):
-    """(alpha, delta, T) of the rigid stiff aircraft from the rigid-body equations written out."""
+def hand_trim(U: float, n: float = 1.0, thrust: float | None = None):
+    """(alpha, delta, T) of the rigid stiff aircraft from the rigid-body equations written out;
+    with a ``thrust`` given (0: a glider), (alpha, delta, gamma) of its straight climb or glide:
+    the weight turned by the path angle gamma in the axes of the flight, (sin gamma, 0, -cos gamma)
+    M g with the air along +x."""
     cl_d, cm_d = thin_airfoil_flap(0.75)
     q = (n - 1.0) * G / U  # nose-up pitch rate of the pull-up
 
     def equations(z):
         a, d, T = z
+        gam = 0.0
+        if thrust is not None:
+            gam, T = T, thrust
         e1 = np.array([math.cos(a), 0.0, -math.sin(a)])  # section axes, pitched nose-up by a
         e3 = np.array([math.sin(a), 0.0, math.cos(a)])
         rot = lambda xb: xb * e1  # noqa: E731  the body point (xb, y, 0) in space (y apart)
@@ -96,14 +102,15 @@ def hand_trim(U: float, n: float = 1.0):
             My += r25[2] * f[0] - r25[0] * f[2] + (dyn * S * c * cm_d * d if flap else 0.0)
         F += T * np.array([-math.cos(a), 0.0, math.sin(a)])  # thrust along the body, forward
         r_cg = rot(X_CG)
-        F += np.array([0.0, 0.0, -MASS * G])
-        My += -r_cg[0] * (-MASS * G)
+        weight = MASS * G * np.array([math.sin(gam), 0.0, -math.cos(gam)])
+        F += weight
+        My += r_cg[2] * weight[0] - r_cg[0] * weight[2]
         a_cg = np.array([-q * q * r_cg[0], 0.0, (n - 1.0) * G - q * q * r_cg[2]])  # d'Alembert
         F -= MASS * a_cg
         My -= -r_cg[0] * MASS * (n - 1.0) * G
         return [F[0], F[2], My]
 
-    return fsolve(equations, [0.05, 0.0, 1.0], xtol=1e-13)
+    return fsolve(equations, [0.05, 0.0, 1.0 if thrust is None else 0.0], xtol=1e-13)
 
 
 @pytest.fixture(scope="module")
@@ -133,6 +140,41 @@ def test_rigid_pull_up_is_the_hand_calculation(stiff, n):
     assert res.thrust["motor"] == pytest.approx(T, rel=1e-8)
     level = trim(stiff, speed=U, rigid=True)
     assert res.alpha_deg > level.alpha_deg  # more lift at the same speed
+
+
+@pytest.mark.parametrize("T", [0.0, 8.0])
+def test_rigid_glide_and_climb_are_the_hand_calculation(stiff, T):
+    """Without a thrust to trim (none, or its magnitude given), the path angle balances along x:
+    a glide descends at the angle whose weight component carries the drag, a thrust above the
+    drag climbs."""
+    U = 20.0
+    a, d, gam = hand_trim(U, thrust=T)
+    motor = dataclasses.replace(stiff.thrusts[0], magnitude=T)
+    case = dataclasses.replace(stiff, thrusts=() if T == 0 else (motor,))
+    res = trim(case, speed=U, rigid=True)
+    assert res.converged and "path_angle" in res.trimmed
+    assert res.alpha_deg == pytest.approx(math.degrees(a), rel=1e-8)
+    assert res.controls["elevator"] == pytest.approx(math.degrees(d), rel=1e-8)
+    assert res.path_angle_deg == pytest.approx(math.degrees(gam), rel=1e-8)
+    level = trim(stiff, speed=U, rigid=True)
+    drag = level.thrust["motor"]
+    # the signs, and the size to first order: sin(gamma) ~ (T - D) / W (the drag changes a little with
+    # the elevator that the weight's new direction and the thrust line ask for)
+    assert (res.path_angle_deg < 0) == (T < drag)
+    assert math.sin(gam) == pytest.approx((T - drag) / (MASS * G), rel=0.05)
+    if T == 0:
+        assert res.glide_ratio == pytest.approx(1 / math.tan(-gam), rel=1e-8)
+        assert res.sink_rate == pytest.approx(U * math.sin(-gam), rel=1e-8)
+
+
+def test_a_pull_up_without_a_thrust_to_trim_leaves_the_balance_along_x_open(stiff):
+    glider = dataclasses.replace(stiff, thrusts=())
+    res = trim(glider, speed=20.0, rigid=True, load_factor=2.0)
+    assert res.converged and "path_angle" not in res.trimmed and res.path_angle_deg == 0.0
+    # the drag and the inertia of the turning body along x, which no variable balances (the speed
+    # would change): reported, not hidden
+    assert abs(res.imbalance["Fx"]) > 1e-3 * MASS * G
+    assert abs(res.imbalance["Fz"]) < 1e-8 * MASS * G and abs(res.imbalance["My"]) < 1e-8 * MASS * G * 5.0
 
 
 def test_flexible_trim_of_a_stiff_aircraft_is_nearly_the_rigid_one(stiff):
@@ -380,3 +422,72 @@ def test_helios_rigid_trim_balances_the_parasite_drag_by_hand():
     assert flex.converged and flex.controls["flap"] != res.controls["flap"]
     W = flex.beam.mass.sum() * case.flight.gravity
     assert max(abs(v) for v in flex.imbalance.values()) < 1e-6 * W
+
+
+def test_helios_rigid_glide_carries_the_parasite_drag_by_its_weight():
+    """The flying wing without its motors glides: the weight's component along the path carries the
+    parasite drag of the test above, W sin(-gamma) = D(alpha) at the glide's attitude, and its normal
+    component the lift; the glide ratio is 1 / tan(-gamma).  Exact to the solver."""
+    case = dataclasses.replace(load_case("helios"), thrusts=())
+    U = 12.192
+    res = trim(case, speed=U, rigid=True)
+    assert res.converged and res.trimmed == ("alpha", "path_angle", "flap")
+    q = 0.5 * case.flight.density * U**2
+    a = math.radians(res.alpha_deg)
+    chord = 2.4384
+    parts = ((2 * 24.384 * chord, 0.01, 0.0), (2 * 12.192 * chord, 0.01, math.sin(math.radians(10)) * math.sin(a)),
+             (3 * 1.8288 * chord, 0.02, math.sin(a)))
+    drag = sum(q * S * cd * (1 - c * c) ** 1.5 for S, cd, c in parts)
+    W = res.beam.mass.sum() * case.flight.gravity
+    gam = math.radians(res.path_angle_deg)
+    assert W * math.sin(-gam) == pytest.approx(drag, rel=1e-8)
+    assert max(abs(v) for v in res.imbalance.values()) < 1e-8 * W
+
+
+def test_a_flexible_glide_is_balanced_and_marching_from_it_stays_on_its_path():
+    """The flexible HALE aircraft without its propeller glides at about the angle of its level
+    flight's thrust to weight (the same drag at nearly the same lift: cos(gamma) = 1 - 1e-5; the
+    propeller's line and the elevator it asks for move the drag by a fraction of a per cent), and
+    the trimmed glide is an equilibrium of the equations of motion: a second of time marching
+    from it (gravity turned by the path angle, as the trim's) leaves the reference point where it
+    was.  Without the turned gravity the drag, nearly 0.5 % of the weight, would slow it by
+    about 0.05 m/s in that second, 2.5 cm of path."""
+    from flexwing.analysis.transient import simulate
+
+    hale = load_case("hale")
+    glider = dataclasses.replace(hale, thrusts=())
+    level = trim(hale)
+    res = trim(glider)
+    assert res.converged and "path_angle" in res.trimmed
+    W = res.beam.mass.sum() * hale.flight.gravity
+    assert max(abs(v) for v in res.imbalance.values()) < 1e-6 * W
+    T = sum(level.thrust.values())
+    assert math.sin(math.radians(-res.path_angle_deg)) == pytest.approx(T / W, rel=0.01)
+    hist = simulate(glider, t_end=1.0, dt=0.01, trim=res)
+    assert hist.converged
+    path = hist.flight_path
+    drift = np.abs(path - path[0] - np.outer(hist.t - hist.t[0], [-hale.flight.speed, 0, 0])).max()
+    assert drift < 1e-4
+
+
+def test_the_modes_about_a_glide_are_linearised_about_its_equilibrium():
+    """The flight-dynamic and elastic modes about a glide linearise the residual with the glide's
+    turned gravity, which the trimmed glide balances (the residual there is the trim's tolerance,
+    where the level flight's gravity would leave the drag, 0.5 % of the weight, on the reference
+    point).  The glide of the HALE aircraft is shallow (0.3 deg): its phugoid and short period are
+    the level flight's within 2 % (Lanchester's phugoid depends on the speed alone; the lift
+    differs by 1 - cos(gamma) = 1.4e-5, the elevator by 0.3 deg)."""
+    from flexwing.analysis.flight import FreeFlightEvaluator, stability_sweep
+
+    hale = load_case("hale")
+    glider = dataclasses.replace(hale, thrusts=())
+    ev = FreeFlightEvaluator(glider, None, 6, 40)
+    eq = ev.equilibrium(25.0)
+    W = eq.beam.mass.sum() * hale.flight.gravity
+    R, _ = ev.operator_at(25.0, eq).static_residual(eq.state)
+    assert np.abs(R).max() < 1e-6 * W
+    level, glide = (stability_sweep(c, [25.0], refine=False) for c in (hale, glider))
+    for mode in ("phugoid", "short period"):
+        a = dict(zip(level.branch_kinds, level.branches[0]))[mode]
+        b = dict(zip(glide.branch_kinds, glide.branches[0]))[mode]
+        assert abs(b - a) < 0.02 * abs(a), mode

@@ -119,7 +119,7 @@ class FreeFlightEvaluator(_Evaluator):
         return Residual(self.case, self.beam, speed=U, model=self.model, gravity=True).with_inputs(
             deflections=eq.deflections if eq.controls and self.case.controls else None,
             thrust=eq.thrust_values if eq.thrust else None,
-            steady_motion=None)
+            steady_motion=None, gravity=eq.gravity if eq.path_angle_deg else None)
 
     def operator(self, U: float) -> Residual:
         return self.operator_at(U, self._last_eq)

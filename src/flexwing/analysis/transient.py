@@ -266,7 +266,8 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
         "initial": "equilibrium" if initial is None else type(initial).__name__,
         "gravity": bool(gravity), "aerodynamics": bool(flying), "damping": bool(damping and C is not None),
         "controls": repr(residual.control_input), "trim": None if trim is None else
-        {"alpha_deg": trim.alpha_deg, "thrust": trim.thrust, "controls": trim.controls},
+        {"alpha_deg": trim.alpha_deg, "thrust": trim.thrust, "controls": trim.controls}
+        | ({"path_angle_deg": trim.path_angle_deg} if trim.path_angle_deg else {}),
         "options": repr(integ.opt), "title": case.title,
     }
     if scheme != GENERALISED_ALPHA:
@@ -275,14 +276,16 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
 
 
 def _aircraft_inputs(residual: Residual, trim, controls) -> dict:
-    """The residual's thrust and control deflections (a trim's, else the case's) and the control
-    inputs in time."""
+    """The residual's thrust and control deflections (a trim's, else the case's), the gravity of a
+    trim's climb or glide (turned in the axes of the flight) and the control inputs in time."""
     out = {}
     if trim is not None:
         if residual.thrust is not None:
             out["thrust"] = np.array([trim.thrust[n] for n in residual.thrust.names], float)
         if residual.controls is not None:
             out["deflections"] = np.deg2rad([trim.controls[n] for n in residual.controls.names])
+        if trim.path_angle_deg:
+            out["gravity"] = trim.gravity
     if controls:
         from flexwing.system.controls import ControlSchedule
 
@@ -365,7 +368,10 @@ def simulate(
     :class:`~flexwing.results.trim.TrimResult`), its thrust and control deflections held;
     ``controls`` maps control names to inputs in time (:mod:`flexwing.system.controls`: step,
     doublet, table) added to the trimmed deflections.  Its trajectory and attitude are
-    :attr:`TimeHistory.flight_path` and :attr:`TimeHistory.attitude_deg`.
+    :attr:`TimeHistory.flight_path` and :attr:`TimeHistory.attitude_deg`.  From the trim of a
+    climb or glide (no thrust to trim) the run is in the axes of that steady path, as the trim is:
+    the air along +x, gravity turned by the path angle; the trajectory and the attitude are then
+    in those axes (x against the path, z normal to it).
 
     ``scheme``: ``"generalised-alpha"`` (:mod:`flexwing.solvers.integrator`, numerical dissipation
     by ``options.rho_inf``) or ``"energy-momentum"`` (:mod:`flexwing.system.energy_momentum`: no

@@ -1,4 +1,5 @@
-"""Trim of a free aircraft: steady level flight, or a steady pull-up, of the flexible structure.
+"""Trim of a free aircraft: steady level flight, a straight climb or glide, or a steady pull-up, of the
+flexible structure.
 
 The aircraft flies at ``speed`` through still air; in the inertial frame that moves with it the
 trimmed aircraft is at rest and the air flows past along +x.  Trim is the static residual of the
@@ -13,6 +14,17 @@ loads with the control increments, thrust) with
   of the trim control (``[body] trim_control``, else ``elevator``);
 - the **trim equations**: the reaction at the reference point along x (thrust = drag) and
   along z (lift = weight), driven to zero.
+
+An aircraft with no thrust whose magnitude is free (a glider, or thrusts all given) has no
+variable for the balance along x in level flight; its steady flight at ``speed`` is then a
+straight path that climbs or descends, and the **flight path angle gamma** (nose-up positive: a
+climb; a glide descends, gamma < 0) is its trim variable.  The frame of the trim moves with the
+aircraft along its path, the air flowing along +x: in it gravity is turned about the y axis by
+gamma (:func:`path_gravity`), so that it has the component W sin(gamma) along x that balances the
+drag less the thrust (in a glide: sin(-gamma) = D/W, and the glide ratio L/D = 1/tan(-gamma)).
+The residual is linear in gravity, so its tangent along gamma is exact: the residual of the
+derivative of the turned gravity less that of no gravity.  (A steady pull-up without a free
+thrust has no steady path: its balance along x stays open, reported as the imbalance.)
 
 The rigid aircraft (``rigid=True``) is the undeformed structure pitched by alpha about the
 reference point; its trim is the three equations of the whole body (pitching moment, forces
@@ -34,7 +46,8 @@ weight), and the attitude changes little along the way.
 
 A solution of the equations is a trim only within the model's range: the trim control within
 +-45 deg (:data:`flexwing.system.controls.MAX_DEFLECTION_DEG`, the deflections a control input
-may ask for) and the attitude within +-90 deg (the aircraft flying forward).  Outside, Newton's
+may ask for), the attitude within +-90 deg (the aircraft flying forward) and the flight path
+within +-90 deg of the horizontal.  Outside, Newton's
 answer (e.g. at a speed far below the stall, where only a control turned through several turns
 balances the weight) is reported as no trim, with the values it reached.
 """
@@ -61,10 +74,27 @@ _HELD = (0, 1, 2, 3, 5)
 _PITCH = 4
 
 
+def path_gravity(g, gamma: float) -> np.ndarray:
+    """The gravity vector ``g`` (the case's, m/s^2) in the frame of a flight whose path climbs at
+    ``gamma`` (rad; < 0 descends): turned about the y axis so that a climb gives it the component
+    |g| sin(gamma) along +x, the direction the air flows (for g = (0, 0, -g): (g sin gamma, 0,
+    -g cos gamma))."""
+    g = np.asarray(g, float)
+    c, s = np.cos(gamma), np.sin(gamma)
+    return np.array([c * g[0] - s * g[2], g[1], s * g[0] + c * g[2]])
+
+
+def _path_gravity_rate(g, gamma: float) -> np.ndarray:
+    """d path_gravity / d gamma."""
+    g = np.asarray(g, float)
+    c, s = np.cos(gamma), np.sin(gamma)
+    return np.array([-s * g[0] - c * g[2], 0.0, c * g[0] - s * g[2]])
+
+
 @dataclass
 class _State:
     beam: BeamState
-    tau: np.ndarray  # the trim variables: [thrust (N)], [control deflection (rad)]
+    tau: np.ndarray  # the trim variables: [thrust (N) or flight path angle (rad)], [control deflection (rad)]
 
 
 class _TrimSystem:
@@ -92,8 +122,12 @@ class _TrimSystem:
                              value=speed, hint="a speed > 0 and an air density > 0")
         self.thrust_name = trimmed_thrust[0] if trimmed_thrust else None
         self.control_name = control
+        self.load_factor = float(load_factor)
+        self.g0 = np.array(residual.g, float)
+        # no free thrust: the path's angle balances along x (in level flight: no pull-up)
+        self.path_trimmed = self.thrust_name is None and self.load_factor == 1.0 and bool(np.any(self.g0))
         rows_drop = [base + 1, base + 3, base + 5]
-        if self.thrust_name is None:
+        if self.thrust_name is None and not self.path_trimmed:
             rows_drop.append(base + 0)
         if self.control_name is None:
             rows_drop.append(base + 2)
@@ -102,10 +136,9 @@ class _TrimSystem:
         self.cols = np.setdiff1d(np.arange(n), self.held)
         self.rows = np.setdiff1d(np.arange(n), rows_drop)
         self.ref_rows = base + np.arange(6)
-        self.n_tau = int(self.thrust_name is not None) + int(self.control_name is not None)
+        self.n_tau = int(self.thrust_name is not None or self.path_trimmed) + int(self.control_name is not None)
         if self.rows.size != self.cols.size + self.n_tau:
             raise AssertionError("trim equations and unknowns do not match")
-        self.load_factor = float(load_factor)
         self.move = residual.corrector(update)  # how a correction moves the structure ([solver] update)
         g = float(np.linalg.norm(residual.g))
         if self.load_factor != 1.0:
@@ -117,7 +150,13 @@ class _TrimSystem:
         self.pitch_rate = 0.0 if self.motion is None else float(self.motion[0][1])
 
     # ---- inputs of the residual from the trim variables
-    def at(self, tau) -> object:
+    def path_angle(self, tau) -> float:
+        """The flight path angle (rad) of the trim variables ``tau`` (0: level flight)."""
+        return float(np.real(tau[0])) if self.path_trimmed else 0.0
+
+    def at(self, tau, gravity=None) -> object:
+        """The residual at the trim variables ``tau``; ``gravity`` (the vector) in place of the
+        path's."""
         res = self.residual
         kw = {}
         i = 0
@@ -126,6 +165,11 @@ class _TrimSystem:
             T[res.thrust.names.index(self.thrust_name)] = tau[i]
             kw["thrust"] = T
             i += 1
+        elif self.path_trimmed:
+            kw["gravity"] = path_gravity(self.g0, self.path_angle(tau))
+            i += 1
+        if gravity is not None:
+            kw["gravity"] = gravity
         if self.control_name is not None:
             d = np.array(res.deflections, dtype=np.result_type(res.deflections, tau))
             d[res.controls.names.index(self.control_name)] = tau[i]
@@ -147,11 +191,23 @@ class _TrimSystem:
             return J.tocsc()
         extra = np.zeros((self.rows.size, self.n_tau))
         for j in range(self.n_tau):
+            if self.path_trimmed and j == 0:
+                extra[:, j] = self._path_column(state.beam, state.tau, lam)[self.rows]
+                continue
             tau = state.tau.astype(complex)
             tau[j] += 1j * H
             R, _ = self.at(tau).static_residual(state.beam, lam)
             extra[:, j] = R[self.rows].imag / H
         return sp.hstack((J, sp.csr_matrix(extra))).tocsc()
+
+    def _path_column(self, beam_state, tau, lam: float) -> np.ndarray:
+        """d R / d gamma: the residual is linear in gravity, so the residual with the derivative of
+        the turned gravity less the residual with none (real gravity: the compiled kernels read it
+        as real)."""
+        rate = _path_gravity_rate(self.g0, self.path_angle(tau))
+        R1, _ = self.at(tau, gravity=rate).static_residual(beam_state, lam)
+        R0, _ = self.at(tau, gravity=np.zeros(3)).static_residual(beam_state, lam)
+        return np.asarray(R1 - R0)
 
     def update(self, state: _State, d: np.ndarray) -> _State:
         full = np.zeros(self.residual.n_dof)
@@ -162,6 +218,8 @@ class _TrimSystem:
         full = np.zeros(self.residual.n_dof)
         full[self.cols] = d[: self.cols.size]
         size = self.residual.increment_norm(full)
+        if self.path_trimmed:
+            size = max(size, abs(float(d[self.cols.size])))  # the path angle, rad
         if self.control_name is not None:
             size = max(size, abs(float(d[-1])))  # a deflection, rad
         return size
@@ -184,25 +242,30 @@ class _TrimSystem:
         q[:, 2] = np.sin(0.5 * alpha)
         return BeamState(x, q, np.zeros(len(self.residual.topology.hinges)))
 
-    def totals(self, state: BeamState, tau, lam: float = 1.0) -> np.ndarray:
+    def totals(self, state: BeamState, tau, lam: float = 1.0, gravity=None) -> np.ndarray:
         """Force and moment (about the reference point) of every load on the structure in
-        ``state``, (6,): the sum of the nodal residuals, whose internal parts cancel."""
-        R, _ = self.at(tau).static_residual(state, lam)
+        ``state``, (6,): the sum of the nodal residuals, whose internal parts cancel (``gravity``:
+        the vector in place of the path's)."""
+        R, _ = self.at(tau, gravity).static_residual(state, lam)
         r_n = self.residual.topology.expand(np.asarray(R), state.p)  # nodal rows (held nodes: none)
         r = state.x - state.x[self.ref_node]
         F = -r_n[:, :3].sum(axis=0)
         M = -(r_n[:, 3:] + np.cross(r, r_n[:, :3])).sum(axis=0)
         return np.concatenate((F, M))
 
-    def rigid_equations(self, alpha, tau, lam: float = 1.0) -> np.ndarray:
+    def _rigid_rows(self) -> list[int]:
+        return [4] + ([0] if self.thrust_name is not None or self.path_trimmed else []) + \
+            ([2] if self.control_name is not None else [])
+
+    def rigid_equations(self, alpha, tau, lam: float = 1.0, gravity=None) -> np.ndarray:
         """The trim equations of the rigid aircraft at attitude ``alpha``: pitching moment, and the
-        forces along x (with a trimmed thrust) and z (with a trim control)."""
-        pick = [4] + ([0] if self.thrust_name is not None else []) + ([2] if self.control_name is not None else [])
-        return self.totals(self.rigid_state(alpha), tau, lam)[pick]
+        forces along x (with a trimmed thrust or path angle) and z (with a trim control)."""
+        return self.totals(self.rigid_state(alpha), tau, lam, gravity)[self._rigid_rows()]
 
     def rigid_trim(self, lam: float = 1.0, *, tol: float = 1e-12, max_iterations: int = 30):
         """(alpha, tau, converged, iterations) of the rigid aircraft: lift = weight, pitching moment
-        zero, thrust = drag, by Newton on the attitude and the trim variables."""
+        zero, thrust = drag (or the path's angle balancing the drag), by Newton on the attitude
+        and the trim variables."""
         def eqs(z):
             return self.rigid_equations(z[0], z[1:], lam)
 
@@ -214,6 +277,11 @@ class _TrimSystem:
                 return z[0], z[1:], True, it - 1
             J = np.empty((z.size, z.size))
             for j in range(z.size):
+                if self.path_trimmed and j == 1:  # linear in gravity (see _path_column)
+                    rate = _path_gravity_rate(self.g0, float(z[1]))
+                    J[:, j] = (self.rigid_equations(z[0], z[1:], lam, rate)
+                               - self.rigid_equations(z[0], z[1:], lam, np.zeros(3))).real
+                    continue
                 zc = z.astype(complex)
                 zc[j] += 1j * H
                 J[:, j] = eqs(zc).imag / H
@@ -267,6 +335,8 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
         tau = []
         if system.thrust_name is not None:
             tau.append(initial.thrust[system.thrust_name])
+        elif system.path_trimmed:
+            tau.append(np.deg2rad(initial.path_angle_deg))
         if system.control_name is not None:
             tau.append(np.deg2rad(initial.controls[system.control_name]))
         start = _State(initial.state, np.array(tau, float))
@@ -284,12 +354,14 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
     return _result(system, state, rep, case=work, speed=U, load_factor=load_factor, rigid=rigid)
 
 
-def _beyond_the_model(alpha_deg: float, controls: dict, trim_control: str | None) -> str:
+def _beyond_the_model(alpha_deg: float, controls: dict, trim_control: str | None, path_deg: float = 0.0) -> str:
     """What puts a solution of the trim equations outside the model's range ("" if nothing)."""
     from flexwing.system.controls import MAX_DEFLECTION_DEG
 
     if not abs(alpha_deg) < 90.0:
         return f"an attitude of {alpha_deg:.4g} deg (a forward flight has |alpha| < 90 deg)"
+    if not abs(path_deg) < 90.0:
+        return f"a flight path angle of {path_deg:.4g} deg (a path within 90 deg of the horizontal)"
     if trim_control is not None and not abs(controls.get(trim_control, 0.0)) <= MAX_DEFLECTION_DEG:
         return (f"the {trim_control} at {controls[trim_control]:.4g} deg "
                 f"(a control deflects within +-{MAX_DEFLECTION_DEG:g} deg)")
@@ -319,11 +391,13 @@ def _result(system: _TrimSystem, state: _State, rep, *, case, speed, load_factor
     eq = StaticResult(case=case, beam=op.beam, state=state.beam, speed=speed, converged=rep.converged,
                       iterations=rep.iterations, residual_norm=rep.residual_norm, load_level=rep.load_level,
                       message=rep.message, strips=strips)
-    trimmed = ("alpha",) + tuple(n for n in (system.thrust_name, system.control_name) if n is not None)
+    trimmed = ("alpha",) + tuple(n for n in (system.thrust_name, "path_angle" if system.path_trimmed else None,
+                                             system.control_name) if n is not None)
     alpha_deg = float(case.flight.root_aoa_deg + np.rad2deg(pitch))
+    path_deg = float(np.rad2deg(system.path_angle(state.tau)))
     converged = rep.converged
     message = rep.message if rep.converged else f"trim did not converge: {rep.message}"
-    beyond = _beyond_the_model(alpha_deg, controls, system.control_name)
+    beyond = _beyond_the_model(alpha_deg, controls, system.control_name, path_deg)
     if converged and beyond:
         converged = False
         message = f"no trim within the model's range: the solution of the trim equations has {beyond}"
@@ -331,7 +405,7 @@ def _result(system: _TrimSystem, state: _State, rep, *, case, speed, load_factor
                       iterations=rep.iterations, residual_norm=rep.residual_norm, message=message,
                       alpha_deg=alpha_deg, thrust=thrust,
                       controls=controls, equilibrium=eq, imbalance=imbalance, trimmed=trimmed,
-                      pitch_rate=system.pitch_rate)
+                      pitch_rate=system.pitch_rate, path_angle_deg=path_deg)
 
 
 def _same_aircraft(a: Case, b: Case) -> bool:

@@ -79,8 +79,8 @@ def _flutter_about_trim(args, case, speeds) -> int:
     doc = flutter_document(res)
     doc["approach"] = "trim"
     doc["rigid"] = bool(args.rigid)
-    doc["trim"] = [{"speed": tr.speed, "alpha_deg": tr.alpha_deg, "thrust": tr.thrust, "controls": tr.controls}
-                   for tr in res.trims]
+    doc["trim"] = [{"speed": tr.speed, "alpha_deg": tr.alpha_deg, "path_angle_deg": tr.path_angle_deg,
+                    "thrust": tr.thrust, "controls": tr.controls} for tr in res.trims]
     doc["unstable"] = _instabilities(res)
     if not _save_and_show(args, doc, res, case):
         swept = span_text(res.speeds, "m/s")

@@ -1,4 +1,4 @@
-"""``flexwing trim``: steady level flight (or a pull-up) of a free aircraft."""
+"""``flexwing trim``: steady level flight (or a pull-up) of a free aircraft, or its climb or glide."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ LOAD_FACTOR = Bounds(0.0, 10.0, low_open=True)
 
 def register(sub) -> None:
     p = sub.add_parser("trim", help="steady level flight (or a pull-up) of a free aircraft: attitude, thrust, "
-                                    "control")
+                                    "control; without a thrust to trim, its climb or glide")
     add_case_argument(p)
     add_number(p, "--speed", bounds=SPEED_POSITIVE, help="airspeed (m/s); default: the case's flight.speed")
     add_range(p, "--speeds", bounds=SPEED_POSITIVE, help="trims over speeds (m/s)")
@@ -40,6 +40,9 @@ def trim_document(res) -> dict:
         "load_factor": res.load_factor,
         "rigid": res.rigid,
         "alpha_deg": res.alpha_deg,
+        "path_angle_deg": res.path_angle_deg,
+        "glide_ratio": res.glide_ratio,
+        "sink_rate": res.sink_rate,
         "thrust": dict(res.thrust),
         "controls": dict(res.controls),
         "pitch_rate": res.pitch_rate,
@@ -84,10 +87,11 @@ def run_trim(args) -> int:
             print_json(doc)
         else:
             names = list(path[0].thrust) + list(path[0].controls)
-            print_table(["U (m/s)", "converged", "alpha (deg)"] + [f"{n} ({'N' if n in path[0].thrust else 'deg'})"
-                                                                   for n in names],
-                        [[r.speed, r.converged, r.alpha_deg] + [r.thrust.get(n, r.controls.get(n)) for n in names]
-                         for r in path],
+            glide = "path_angle" in path[0].trimmed
+            print_table(["U (m/s)", "converged", "alpha (deg)"] + (["path (deg)", "L/D"] if glide else [])
+                        + [f"{n} ({'N' if n in path[0].thrust else 'deg'})" for n in names],
+                        [[r.speed, r.converged, r.alpha_deg] + ([r.path_angle_deg, r.glide_ratio] if glide else [])
+                         + [r.thrust.get(n, r.controls.get(n)) for n in names] for r in path],
                         title=f"{heading}: trim over {span_text(args.speeds, 'm/s')}"
                               + (f", load factor {args.load_factor:g}" if args.load_factor != 1 else ""))
         failed = [r.speed for r in path if not r.converged]
@@ -105,10 +109,15 @@ def run_trim(args) -> int:
     if args.json:
         print_json(doc)
     else:
-        what = "level flight" if res.load_factor == 1 else f"pull-up at n = {res.load_factor:g}"
-        print(f"{heading}: trim, {what} at U = {res.speed:g} m/s")
+        print(f"{heading}: trim, {_flight_text(res)} at U = {res.speed:g} m/s")
         print(f"  converged: {res.converged} in {res.iterations} iterations")
         print(f"  angle of attack  {res.alpha_deg:.4f} deg")
+        if "path_angle" in res.trimmed:
+            print(f"  flight path      {res.path_angle_deg:.4f} deg  (trimmed: no thrust to trim)")
+            if res.glide_ratio is not None:
+                print(f"  glide ratio      {res.glide_ratio:.4g}  (sink rate {res.sink_rate:.4g} m/s)")
+            else:
+                print(f"  climb rate       {-res.sink_rate:.4g} m/s")
         for n, v in res.thrust.items():
             print(f"  thrust {n:<9} {v:.4g} N")
         for n, v in res.controls.items():
@@ -119,6 +128,14 @@ def run_trim(args) -> int:
     if not res.converged:
         raise ConvergenceError(f"trim at U = {res.speed:g} m/s: {res.message}", result=res)
     return 0
+
+
+def _flight_text(res) -> str:
+    if res.load_factor != 1:
+        return f"pull-up at n = {res.load_factor:g}"
+    if "path_angle" not in res.trimmed:
+        return "level flight"
+    return "glide" if res.path_angle_deg < 0 else "climb"
 
 
 def _weight(res) -> float:

@@ -269,7 +269,8 @@ def run_modes(args) -> int:
 def stability_document(res) -> dict:
     """The document of the eigenvalues about trim over speeds (``modes --about trim``)."""
     return {"about": "trim", "sweep": [
-        {"speed": float(U), "alpha_deg": float(res.trims[i].alpha_deg) if res.trims else None, "modes": [
+        {"speed": float(U), "alpha_deg": float(res.trims[i].alpha_deg) if res.trims else None,
+         "path_angle_deg": float(res.trims[i].path_angle_deg) if res.trims else None, "modes": [
             {"name": res.branch_kinds[j], "order": res.branch_orders[j],
              "eigenvalue": [float(res.branches[i, j].real), float(res.branches[i, j].imag)],
              "frequency_hz": float(res.frequency_hz[i, j]), "damping_ratio": float(res.damping_ratio[i, j])}
@@ -310,7 +311,9 @@ def _modes_about_trim(args, case) -> int:
                       f"{v.real:+.5g} {v.imag:+.5g}i", abs(v.imag) / (2 * np.pi), -v.real / max(abs(v), 1e-300)]
                      for j, (k, o, v) in enumerate(zip(res.branch_kinds, res.branch_orders, res.branches[0]))],
                     title=f"{case_heading(case, args)}: modes about trim at U = {res.speeds[0]:g} m/s "
-                          f"(alpha {tr.alpha_deg:.3f} deg)" + (", rigid" if args.rigid else ""))
+                          f"(alpha {tr.alpha_deg:.3f} deg" + (f", {'glide' if tr.path_angle_deg < 0 else 'climb'} "
+                                                                f"{tr.path_angle_deg:.3f} deg" if tr.path_angle_deg
+                                                                else "") + ")" + (", rigid" if args.rigid else ""))
     else:
         heads = ["U (m/s)"] + [f"{k}{o if k in ('flap', 'lag', 'twist') else ''} f(Hz)/zeta"
                                for k, o in zip(res.branch_kinds, res.branch_orders)]

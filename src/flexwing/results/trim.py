@@ -13,12 +13,15 @@ from flexwing.results.static import StaticResult
 @dataclass(frozen=True, eq=False)
 class TrimResult:
     """Steady level flight (or a steady pull-up at ``load_factor``) of the free aircraft at
-    ``speed``: its attitude, the trimmed thrust and control deflections, and the deformed
-    structure (``equilibrium``).  ``alpha_deg`` is the pitch of the reference section against the
-    free stream (nose-up).  ``imbalance`` holds the force (N) and moment (N m, about the reference
-    point, global axes) of the whole aircraft that no trim variable balances: ``Fy``, ``Mx`` and
-    ``Mz`` (zero for a symmetric aircraft), ``Fx`` when no thrust is trimmed, ``Fz`` when no
-    control is; a converged trim has ``My`` = 0 to the solver's tolerance."""
+    ``speed``, or, without a thrust to trim, its straight climb or glide: its attitude, the trimmed
+    thrust and control deflections, the flight path angle, and the deformed structure
+    (``equilibrium``).  ``alpha_deg`` is the pitch of the reference section against the free
+    stream (nose-up); ``path_angle_deg`` the angle of the path above the horizontal (< 0: a
+    descent; 0 in level flight), so the attitude above the horizon is their sum.  ``imbalance``
+    holds the force (N) and moment (N m, about the reference point, in the axes of the flight:
+    the air along +x) of the whole aircraft that no trim variable balances: ``Fy``, ``Mx`` and
+    ``Mz`` (zero for a symmetric aircraft), ``Fx`` in a pull-up without a thrust to trim, ``Fz``
+    when no control is trimmed; a converged trim has ``My`` = 0 to the solver's tolerance."""
 
     case: Case
     speed: float
@@ -33,8 +36,9 @@ class TrimResult:
     controls: dict  # name -> deg (every control, trimmed or at its case deflection)
     equilibrium: StaticResult
     imbalance: dict = field(default_factory=dict)
-    trimmed: tuple[str, ...] = ()  # the trim variables: "alpha", thrust and control names
+    trimmed: tuple[str, ...] = ()  # the trim variables: "alpha", thrust and control names, "path_angle"
     pitch_rate: float = 0.0  # rad/s, nose-up (a pull-up)
+    path_angle_deg: float = 0.0  # deg above the horizontal (< 0: a glide)
 
     @property
     def beam(self):
@@ -56,6 +60,24 @@ class TrimResult:
     @property
     def thrust_values(self) -> np.ndarray:
         return np.array([self.thrust[n] for n in self.case.thrust_names()], float)
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """The gravity vector (m/s^2) in the axes of this flight (turned by the path angle,
+        :func:`flexwing.analysis.trim.path_gravity`): what a residual about this trim applies."""
+        from flexwing.analysis.trim import path_gravity
+
+        return path_gravity(self.beam.gravity, np.deg2rad(self.path_angle_deg))
+
+    @property
+    def glide_ratio(self) -> float | None:
+        """Lift over drag of a glide, 1 / tan(-gamma) (None unless the path descends)."""
+        return 1.0 / float(np.tan(np.deg2rad(-self.path_angle_deg))) if self.path_angle_deg < 0 else None
+
+    @property
+    def sink_rate(self) -> float:
+        """The speed of descent (m/s; < 0: a climb), U sin(-gamma)."""
+        return float(self.speed * np.sin(np.deg2rad(-self.path_angle_deg)))
 
 
 from flexwing.results.flutter import FlutterResult  # noqa: E402  (below the trim result it extends)

@@ -32,6 +32,8 @@ def _trim_vars(results, lead=()):
         "load_factor": _var(lead, pick(lambda r: r.load_factor), "1", "load factor"),
         "trim_converged": _var(lead, pick(lambda r: bool(r.converged)), None, "trim converged"),
         "pitch_rate": _var(lead, pick(lambda r: r.pitch_rate), "rad/s", "steady pitch rate (pull-up)"),
+        "path_angle_deg": _var(lead, pick(lambda r: r.path_angle_deg), "deg",
+                               "flight path angle above the horizontal (< 0: a glide)"),
     }
     for name in first.thrust:
         data[f"thrust__{name}"] = _var(lead, pick(lambda r, n=name: r.thrust[n]), "N", f"thrust {name}")
@@ -71,7 +73,8 @@ def _trim_from(ds, case, beam, eq):
                       thrust=thrust, controls=controls, equilibrium=eq,
                       imbalance={k: float(ds[f"imbalance_{k}"].values) for k in _IMBALANCE},
                       trimmed=tuple(json.loads(ds.attrs.get("trimmed", "[]"))),
-                      pitch_rate=float(ds["pitch_rate"].values))
+                      pitch_rate=float(ds["pitch_rate"].values),
+                      path_angle_deg=float(ds["path_angle_deg"].values) if "path_angle_deg" in ds else 0.0)
 
 
 def trim_from(ds, case, beam):
@@ -92,6 +95,8 @@ def _trim_columns(ds, i=None):
         return x if i is None else x[i]
 
     row = {"alpha_deg": float(v("alpha_deg")), "load_factor": float(v("load_factor"))}
+    if "path_angle_deg" in ds:
+        row["path_angle_deg"] = float(v("path_angle_deg"))
     row |= {f"thrust_{k[len('thrust__'):]}_N": float(v(k)) for k in ds.data_vars if k.startswith("thrust__")}
     row |= {f"{k[len('control__'):]}_deg": float(v(k)) for k in ds.data_vars if k.startswith("control__")}
     return row

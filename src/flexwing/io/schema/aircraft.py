@@ -81,8 +81,9 @@ class ThrustTable(Table):
     direction: Vec3 = key("its direction in global axes of the undeformed structure", [-1.0, 0.0, 0.0],
                           default_text="[-1, 0, 0]: forward", allowed_text="not zero")
     follower: bool = key("true: it turns with the section it acts on; false: fixed direction", True)
-    magnitude: Optional[float] = key("thrust (N); omit it to let trim find it (thrust = drag)", None, unit="N",
-                                     default_text="trimmed", ge=0)
+    magnitude: Optional[float] = key("thrust (N); omit it to let trim find it (thrust = drag); with every "
+                                     "magnitude given, trim finds the flight path angle of a climb or glide",
+                                     None, unit="N", default_text="trimmed", ge=0)
 
     _name = field_validator("name")(classmethod(lambda cls, v: _member_name(v)))
     _at = field_validator("at")(classmethod(lambda cls, v: _point(v)))
