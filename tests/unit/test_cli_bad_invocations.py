@@ -72,6 +72,9 @@ GENERATED = [(c, [*BASE[c], opt, v], opt) for c, opt, b, r in _numeric_arguments
 
 #: invocations written out: (command line, the argument the message must name)
 WRITTEN = [
+    (["gust", "tang_dowell", "--tuned-gust", "5,5"], "--tuned-gust"),  # a point given twice
+    (["static", "tang_dowell", "--speeds", "5:5:3"], "--speeds"),
+    (["flutter", "tang_dowell", "--speeds", "10,20,10"], "--speeds"),
     (["simulate", "tang_dowell_store", "--t-end", "0.01", "--dt", "0.1"], "--dt"),
     (["simulate", "tang_dowell_store", "--t-end", "1e5", "--dt", "1e-6"], "--dt"),
     (["lco", "tang_dowell_store", "--speeds", "20", "--t-end", "0.01", "--dt", "0.1"], "--dt"),
