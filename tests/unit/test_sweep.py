@@ -219,6 +219,25 @@ def test_command_prints_the_table(tmp_path, capsys):
     assert f1[0] > f1[1] > f1[2]
 
 
+def test_a_key_that_changes_no_output_is_named(coarse, tmp_path, capsys):
+    """A modes sweep (in vacuo) does not read the aerodynamic model: every point gives the same
+    numbers, and the command says so (on stderr, with --json too, and in the log); a key that
+    changes the outputs is not named, nor one whose other values all failed."""
+    res = sweep(coarse, {"aero.model": ["wagner", "riso"], "store.0.eta": [0.5, 1.0]}, Modes(n=3), workers=1)
+    assert res.unchanged_keys() == [("aero.model",)]
+    zipped = sweep(coarse, {"aero.model": ["wagner", "riso"], "title": ["a", "b"]}, Modes(n=3), zip=True, workers=1)
+    assert zipped.unchanged_keys() == [("aero.model", "title")]
+    failing = sweep(coarse, {"solver.max_iterations": [1, 25]}, Modes(n=3), workers=1)
+    assert failing.unchanged_keys() == []  # one converged point: nothing to compare
+    argv = ["sweep", "tang_dowell_store", "--workers", "1", "--vary", "wing.elements=6", "--vary",
+            "aero.model=wagner,riso", "--vary", "store.0.mass=0.02,0.04", "--analysis", "modes", "--n", "3",
+            "--out", str(tmp_path / "s")]
+    assert main(argv + ["--json"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: no output changes with aero.model" in err and "store.0.mass" not in err
+    assert "no output changes with aero.model" in (tmp_path / "s" / "flexwing.log").read_text()
+
+
 def test_command_exit_codes(capsys):
     base = ["sweep", "tang_dowell_store", "--workers", "1", "--vary", "wing.elements=6"]
     assert main(base + ["--vary", "solver.max_iterations=1,25", "--analysis", "modes", "--json"]) == 3

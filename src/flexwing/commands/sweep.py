@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import warnings
 from contextlib import ExitStack
 
 import numpy as np
@@ -143,6 +144,11 @@ def run_sweep(args) -> int:
         print_table(*table(result), title=title)
     if args.out and not args.json:
         print(f"results in {args.out}/sweep.nc, sweep.csv and sweep.json", file=sys.stderr)
+    for keys in result.unchanged_keys():
+        text = (f"no output changes with {' and '.join(keys)} (every converged point gives the same numbers to the "
+                f"last bit): the {analysis.name} analysis may not read {'them' if len(keys) > 1 else 'it'}")
+        warnings.warn(text, UserWarning, stacklevel=1)  # on stderr, also with --json
+        progress.say(f"warning: {text}", to_stream=False)  # and in the log
     if result.failed.any():
         bad = np.flatnonzero(result.failed.ravel())
         first = result.point_values(int(bad[0]))

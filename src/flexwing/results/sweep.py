@@ -71,6 +71,39 @@ class SweepResult:
         idx = [flat] * len(self.keys) if self.dims == ("point",) else np.unravel_index(flat, self.shape)
         return {k: _item(self.coords[k][i]) for k, i in builtins.zip(self.keys, idx)}
 
+    def unchanged_keys(self) -> list[tuple[str, ...]]:
+        """The varied keys (zipped keys together) along whose values no output changes, at any
+        point that converged on both sides of a step, bit for bit: an analysis that does not read
+        a key (a ``title``, the aerodynamics of an in vacuo ``modes`` sweep) gives such an axis.
+        An axis with fewer than two values, or without two neighbouring converged points, is not
+        counted."""
+        groups = [tuple(self.keys)] if self.dims == ("point",) else [(k,) for k in self.keys]
+        out = []
+        ok = ~self.failed & self.done
+        for axis, keys in enumerate(groups):
+            n = self.shape[axis]
+            if n < 2:
+                continue
+            a = [slice(None)] * len(self.shape)
+            b = list(a)
+            a[axis], b[axis] = slice(0, n - 1), slice(1, n)
+            both = ok[tuple(a)] & ok[tuple(b)]
+            if not both.any():
+                continue
+            same = True
+            for name, v in self.outputs.items():
+                va, vb = v[tuple(a)][both], v[tuple(b)][both]
+                if va.dtype == object:
+                    eq = np.array([x == y for x, y in builtins.zip(va.ravel(), vb.ravel())])
+                else:
+                    eq = (va == vb) | (np.isnan(va) & np.isnan(vb)) if va.dtype.kind == "f" else va == vb
+                if not np.all(eq):
+                    same = False
+                    break
+            if same:
+                out.append(keys)
+        return out
+
     def frequency_of(self, kind: str, order: int = 1) -> np.ndarray:
         """Modes sweeps: the frequency (Hz) of the ``order``-th mode of ``kind`` at every point
         (NaN where it is not among the computed modes)."""
