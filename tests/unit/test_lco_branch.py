@@ -85,8 +85,9 @@ def test_the_branch_is_written_as_it_grows_and_resumes(coarse, tmp_path):
         assert a.speed == pytest.approx(b.speed, rel=2e-5)
         assert a.amplitude_twist_deg == pytest.approx(b.amplitude_twist_deg, abs=2e-3)
     assert len(json.loads((tmp_path / "branch.json").read_text())["branch"]) == 4
-    with pytest.raises(InputError):  # other inputs: not the same branch
+    with pytest.raises(InputError, match="other inputs") as err:  # other inputs: not the same branch
         lco_continuation(coarse, speeds=(20.0, 41.0), max_orbits=4, out=tmp_path, resume=True)
+    assert err.value.key == "--resume"  # the command line's option, as every resume refusal names it
 
 
 def test_inputs_are_checked(coarse):

@@ -378,7 +378,7 @@ def _load(folder: Path, case, parameter, opt, bounds):
         return None
     with np.load(path) as d:
         if str(d["fingerprint"]) != _fingerprint(case, parameter, opt, bounds):
-            raise InputError("resume", f"the branch in {folder} was computed for other inputs",
+            raise InputError("--resume", f"the branch in {folder} was computed for other inputs",
                              hint="use another --out folder, or drop --resume")
         if "last_u" not in d:
             return None
