@@ -71,17 +71,19 @@ MASS, X_CG = 40.6, (4.0 * 2.0 + 1.0 * 4.0 + 0.6 * -0.6 + 15.0 * -1.2) / 40.6
 G, RHO, CD_FLAP = 9.80665, 1.225, 0.05
 
 
-def hand_trim(U: float, n: float = 1.0, thrust: float | None = None):
-    """(alpha, delta, T) of the rigid stiff aircraft from the rigid-body equations written out;
-    with a ``thrust`` given (0: a glider), (alpha, delta, gamma) of its straight climb or glide:
-    the weight turned by the path angle gamma in the axes of the flight, (sin gamma, 0, -cos gamma)
-    M g with the air along +x."""
+def hand_trim(U: float, n: float = 1.0, thrust: float | None = None, path_deg: float = 0.0):
+    """(alpha, delta, T) of the rigid stiff aircraft from the rigid-body equations written out, on
+    a straight path climbing at ``path_deg``; with a ``thrust`` given (0: a glider), (alpha,
+    delta, gamma) of its straight climb or glide.  On a path at gamma the weight is turned in the
+    axes of the flight, (sin gamma, 0, -cos gamma) M g with the air along +x.  A pull-up (level)
+    turns at q = (n - 1) g / U."""
     cl_d, cm_d = thin_airfoil_flap(0.75)
-    q = (n - 1.0) * G / U  # nose-up pitch rate of the pull-up
+    turn = n - 1.0
+    q = turn * G / U  # nose-up pitch rate of the pull-up
 
     def equations(z):
         a, d, T = z
-        gam = 0.0
+        gam = math.radians(path_deg)
         if thrust is not None:
             gam, T = T, thrust
         e1 = np.array([math.cos(a), 0.0, -math.sin(a)])  # section axes, pitched nose-up by a
@@ -105,9 +107,9 @@ def hand_trim(U: float, n: float = 1.0, thrust: float | None = None):
         weight = MASS * G * np.array([math.sin(gam), 0.0, -math.cos(gam)])
         F += weight
         My += r_cg[2] * weight[0] - r_cg[0] * weight[2]
-        a_cg = np.array([-q * q * r_cg[0], 0.0, (n - 1.0) * G - q * q * r_cg[2]])  # d'Alembert
+        a_cg = np.array([-q * q * r_cg[0], 0.0, turn * G - q * q * r_cg[2]])  # d'Alembert
         F -= MASS * a_cg
-        My -= -r_cg[0] * MASS * (n - 1.0) * G
+        My -= -r_cg[0] * MASS * turn * G
         return [F[0], F[2], My]
 
     return fsolve(equations, [0.05, 0.0, 1.0 if thrust is None else 0.0], xtol=1e-13)
@@ -165,6 +167,35 @@ def test_rigid_glide_and_climb_are_the_hand_calculation(stiff, T):
     if T == 0:
         assert res.glide_ratio == pytest.approx(1 / math.tan(-gam), rel=1e-8)
         assert res.sink_rate == pytest.approx(U * math.sin(-gam), rel=1e-8)
+
+
+@pytest.mark.parametrize("path_deg", [3.0, -0.02])
+def test_rigid_trim_on_a_given_path_is_the_hand_calculation(stiff, path_deg):
+    """``flight.path_angle_deg`` with the thrust trimmed: a climb needs the drag and the weight's
+    component along the path, a shallow descent less than the drag."""
+    U = 20.0
+    a, d, T = hand_trim(U, path_deg=path_deg)
+    case = dataclasses.replace(stiff, flight=dataclasses.replace(stiff.flight, path_angle_deg=path_deg))
+    res = trim(case, speed=U, rigid=True)
+    assert res.converged and "path_angle" not in res.trimmed and res.path_angle_deg == path_deg
+    assert res.alpha_deg == pytest.approx(math.degrees(a), rel=1e-8)
+    assert res.controls["elevator"] == pytest.approx(math.degrees(d), rel=1e-8)
+    assert res.thrust["motor"] == pytest.approx(T, rel=1e-8)
+    level = trim(stiff, speed=U, rigid=True).thrust["motor"]
+    # T - D = W sin(gamma), D nearly the level flight's
+    assert T - level == pytest.approx(MASS * G * math.sin(math.radians(path_deg)), rel=0.05)
+
+
+def test_a_given_path_needs_a_thrust_to_trim_and_no_pull_up(stiff):
+    from flexwing.errors import InputError
+
+    climb = dataclasses.replace(stiff, flight=dataclasses.replace(stiff.flight, path_angle_deg=2.0))
+    with pytest.raises(InputError, match="needs a thrust to trim") as err:
+        trim(dataclasses.replace(climb, thrusts=()), speed=20.0)
+    assert err.value.key == "flight.path_angle_deg"
+    with pytest.raises(InputError, match="level path") as err:
+        trim(climb, speed=20.0, load_factor=2.0)
+    assert err.value.key == "load_factor"
 
 
 def test_a_pull_up_without_a_thrust_to_trim_leaves_the_balance_along_x_open(stiff):

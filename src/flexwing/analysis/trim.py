@@ -24,7 +24,10 @@ gamma (:func:`path_gravity`), so that it has the component W sin(gamma) along x 
 drag less the thrust (in a glide: sin(-gamma) = D/W, and the glide ratio L/D = 1/tan(-gamma)).
 The residual is linear in gravity, so its tangent along gamma is exact: the residual of the
 derivative of the turned gravity less that of no gravity.  (A steady pull-up without a free
-thrust has no steady path: its balance along x stays open, reported as the imbalance.)
+thrust has no steady path: its balance along x stays open, reported as the imbalance.)  An
+aircraft with a thrust to trim flies the path of ``flight.path_angle_deg`` (default 0, level),
+its gravity turned the same way: a climb needs the thrust of the drag and the weight's component
+W sin(gamma).  (The pull-up is trimmed on a level path only.)
 
 The rigid aircraft (``rigid=True``) is the undeformed structure pitched by alpha about the
 reference point; its trim is the three equations of the whole body (pitching moment, forces
@@ -126,6 +129,12 @@ class _TrimSystem:
         self.g0 = np.array(residual.g, float)
         # no free thrust: the path's angle balances along x (in level flight: no pull-up)
         self.path_trimmed = self.thrust_name is None and self.load_factor == 1.0 and bool(np.any(self.g0))
+        self.given_path = float(np.deg2rad(case.flight.path_angle_deg))  # flown with a thrust to trim
+        if self.given_path and self.thrust_name is None:
+            raise InputError("flight.path_angle_deg", "a given flight path needs a thrust to trim (thrust = drag "
+                             "+ the weight's component along the path): the aircraft has none without a magnitude",
+                             value=case.flight.path_angle_deg,
+                             hint="leave the path angle out (trim finds the climb or glide), or a thrust's magnitude")
         rows_drop = [base + 1, base + 3, base + 5]
         if self.thrust_name is None and not self.path_trimmed:
             rows_drop.append(base + 0)
@@ -140,6 +149,10 @@ class _TrimSystem:
         if self.rows.size != self.cols.size + self.n_tau:
             raise AssertionError("trim equations and unknowns do not match")
         self.move = residual.corrector(update)  # how a correction moves the structure ([solver] update)
+        if self.given_path and self.load_factor != 1.0:
+            raise InputError("load_factor", "a pull-up is trimmed on a level path: flight.path_angle_deg is "
+                             f"{case.flight.path_angle_deg:g} deg", value=self.load_factor,
+                             hint="a load factor of 1 (the straight path), or a path angle of 0")
         g = float(np.linalg.norm(residual.g))
         if self.load_factor != 1.0:
             q = (self.load_factor - 1.0) * g / speed
@@ -151,8 +164,9 @@ class _TrimSystem:
 
     # ---- inputs of the residual from the trim variables
     def path_angle(self, tau) -> float:
-        """The flight path angle (rad) of the trim variables ``tau`` (0: level flight)."""
-        return float(np.real(tau[0])) if self.path_trimmed else 0.0
+        """The flight path angle (rad) of the trim variables ``tau`` (the given one, 0 in level
+        flight, where a thrust is trimmed)."""
+        return float(np.real(tau[0])) if self.path_trimmed else self.given_path
 
     def at(self, tau, gravity=None) -> object:
         """The residual at the trim variables ``tau``; ``gravity`` (the vector) in place of the
@@ -168,6 +182,8 @@ class _TrimSystem:
         elif self.path_trimmed:
             kw["gravity"] = path_gravity(self.g0, self.path_angle(tau))
             i += 1
+        if self.given_path:
+            kw["gravity"] = path_gravity(self.g0, self.given_path)
         if gravity is not None:
             kw["gravity"] = gravity
         if self.control_name is not None:
@@ -394,7 +410,8 @@ def _result(system: _TrimSystem, state: _State, rep, *, case, speed, load_factor
     trimmed = ("alpha",) + tuple(n for n in (system.thrust_name, "path_angle" if system.path_trimmed else None,
                                              system.control_name) if n is not None)
     alpha_deg = float(case.flight.root_aoa_deg + np.rad2deg(pitch))
-    path_deg = float(np.rad2deg(system.path_angle(state.tau)))
+    path_deg = float(np.rad2deg(system.path_angle(state.tau))) if system.path_trimmed \
+        else float(case.flight.path_angle_deg)
     converged = rep.converged
     message = rep.message if rep.converged else f"trim did not converge: {rep.message}"
     beyond = _beyond_the_model(alpha_deg, controls, system.control_name, path_deg)

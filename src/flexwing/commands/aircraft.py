@@ -71,6 +71,10 @@ def run_trim(args) -> int:
     check_outputs(args)
     case = load_case_arg(args)
     require_free(case, args, option=None)
+    if args.load_factor != 1.0 and case.flight.path_angle_deg:
+        raise InputError("--load-factor", "a pull-up is trimmed on a level path: flight.path_angle_deg is "
+                         f"{case.flight.path_angle_deg:g} deg", value=args.load_factor,
+                         hint="leave --load-factor out for the straight climb or descent, or set the path angle to 0")
     heading = case_heading(case, args) + (" (rigid)" if args.rigid else "")
     if args.speeds is not None:
         progress = command_progress(args, "trim", out=args.out)
@@ -87,10 +91,11 @@ def run_trim(args) -> int:
             print_json(doc)
         else:
             names = list(path[0].thrust) + list(path[0].controls)
-            glide = "path_angle" in path[0].trimmed
-            print_table(["U (m/s)", "converged", "alpha (deg)"] + (["path (deg)", "L/D"] if glide else [])
+            glide = "path_angle" in path[0].trimmed or bool(path[0].path_angle_deg)
+            print_table(["U (m/s)", "converged", "alpha (deg)"] + (["path (deg)", "L/D", "sink (m/s)"] if glide else [])
                         + [f"{n} ({'N' if n in path[0].thrust else 'deg'})" for n in names],
-                        [[r.speed, r.converged, r.alpha_deg] + ([r.path_angle_deg, r.glide_ratio] if glide else [])
+                        [[r.speed, r.converged, r.alpha_deg]
+                         + ([r.path_angle_deg, r.glide_ratio, r.sink_rate] if glide else [])
                          + [r.thrust.get(n, r.controls.get(n)) for n in names] for r in path],
                         title=f"{heading}: trim over {span_text(args.speeds, 'm/s')}"
                               + (f", load factor {args.load_factor:g}" if args.load_factor != 1 else ""))
@@ -112,12 +117,15 @@ def run_trim(args) -> int:
         print(f"{heading}: trim, {_flight_text(res)} at U = {res.speed:g} m/s")
         print(f"  converged: {res.converged} in {res.iterations} iterations")
         print(f"  angle of attack  {res.alpha_deg:.4f} deg")
-        if "path_angle" in res.trimmed:
-            print(f"  flight path      {res.path_angle_deg:.4f} deg  (trimmed: no thrust to trim)")
-            if res.glide_ratio is not None:
+        if "path_angle" in res.trimmed or res.path_angle_deg:
+            how = "trimmed: no thrust to trim" if "path_angle" in res.trimmed else "given: flight.path_angle_deg"
+            print(f"  flight path      {res.path_angle_deg:.4f} deg  ({how})")
+            if res.glide_ratio is not None and "path_angle" in res.trimmed:
                 print(f"  glide ratio      {res.glide_ratio:.4g}  (sink rate {res.sink_rate:.4g} m/s)")
-            else:
+            elif res.path_angle_deg > 0:
                 print(f"  climb rate       {-res.sink_rate:.4g} m/s")
+            else:
+                print(f"  sink rate        {res.sink_rate:.4g} m/s")
         for n, v in res.thrust.items():
             print(f"  thrust {n:<9} {v:.4g} N")
         for n, v in res.controls.items():
@@ -133,9 +141,11 @@ def run_trim(args) -> int:
 def _flight_text(res) -> str:
     if res.load_factor != 1:
         return f"pull-up at n = {res.load_factor:g}"
-    if "path_angle" not in res.trimmed:
+    if "path_angle" not in res.trimmed and not res.path_angle_deg:
         return "level flight"
-    return "glide" if res.path_angle_deg < 0 else "climb"
+    if res.path_angle_deg < 0:
+        return "glide" if "path_angle" in res.trimmed else "descent"
+    return "climb"
 
 
 def _weight(res) -> float:

@@ -166,13 +166,16 @@ class PointLoad:
 class Flight:
     """Free stream (along +x), air density, root angle of attack, and gravity: ``gravity`` (m/s^2)
     along the unit ``gravity_direction`` in global axes (down, -z, by default; a wing mounted
-    span-vertical in a wind tunnel has it along the span)."""
+    span-vertical in a wind tunnel has it along the span).  ``path_angle_deg``: the flight path
+    angle above the horizontal that the trim of a free aircraft with a thrust to trim flies (a
+    climb > 0, a descent < 0; :mod:`flexwing.analysis.trim`)."""
 
     speed: float = 0.0
     density: float = 1.225
     root_aoa_deg: float = 0.0
     gravity: float = 9.80665
     gravity_direction: Vec3 = (0.0, 0.0, -1.0)
+    path_angle_deg: float = 0.0
 
     @property
     def gravity_vector(self) -> tuple[float, float, float]:

@@ -189,6 +189,8 @@ def case_to_document(case: Case) -> dict:
         doc[name] = _table(getattr(case, name), TABLES[name][1])
     if list(doc["flight"].get("gravity_direction", ())) == [0.0, 0.0, -1.0]:
         doc["flight"].pop("gravity_direction")
+    if doc["flight"].get("path_angle_deg") == 0.0:
+        doc["flight"].pop("path_angle_deg")
     doc["aero"] = {"airfoil": case.aero.airfoil, "model": case.aero.model} | dict(case.aero.constants)
     if case.aero.apparent_mass:
         doc["aero"]["apparent_mass"] = True

@@ -231,6 +231,10 @@ class FlightTable(Table):
         "direction of gravity in global axes (any length but zero): down, [0, 0, -1], for a wing in flight; "
         "along the span, [0, -1, 0], for a wing mounted span-vertical from a wind-tunnel floor", [0.0, 0.0, -1.0],
         allowed_text="not [0, 0, 0]")
+    path_angle_deg: float = key(
+        "flight path angle above the horizontal of the trim of a free aircraft whose thrust is trimmed (a climb > 0, "
+        "a descent < 0); an aircraft without a thrust to trim climbs or glides at the angle trim finds", 0.0,
+        unit="deg", default_text="0: level flight", gt=-90, lt=90)
 
     @field_validator("gravity_direction")
     @classmethod
