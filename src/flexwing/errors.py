@@ -39,3 +39,13 @@ class ConvergenceError(FlexwingError, RuntimeError):
     def __init__(self, message: str, *, result=None):
         self.result = result
         super().__init__(message)
+
+
+def whole_number(value, key: str, low: int = 1) -> int:
+    """``value`` as an int >= ``low`` (a whole number: an int, not a bool or a float), else an
+    :class:`InputError` naming ``key`` (the check of a count given as an argument)."""
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise InputError(key, f"must be a whole number >= {low}", value=value)
+    return int(value)

@@ -286,12 +286,14 @@ def stability_sweep(case: Case, speeds, *, model: str | None = None, n_modes: in
     """Eigenvalues of the free aircraft about trim along ``speeds``, named (see the module
     docstring); ``flutter_speed`` is the first speed at which an elastic or body-freedom branch
     goes unstable."""
-    from flexwing.analysis.flutter import _flutter_sweep
+    from flexwing.analysis.flutter import _flutter_sweep, check_sweep_options, check_sweep_speeds
+    from flexwing.errors import whole_number
     from flexwing.numerics import blas_threads
 
-    speeds = np.asarray(speeds, float)
-    if speeds.ndim != 1 or speeds.size < 1 or np.any(speeds <= 0):
-        raise InputError("speeds", "need one or more positive speeds", value=speeds.tolist())
+    speeds = check_sweep_speeds(speeds, first_zero=False, minimum=1)
+    check_sweep_options(case, n_modes, None, tolerance)
+    if n_basis is not None:
+        whole_number(n_basis, "n_basis", 7)  # the six rigid motions and an elastic mode at least
     ev = FreeFlightEvaluator(case, model, n_modes, n_basis, rigid=rigid, load_factor=load_factor)
     ev._first_speed = float(speeds[0])
     with blas_threads(1):

@@ -29,7 +29,7 @@ import numpy as np
 
 from flexwing.analysis.modal import nodal_shapes
 from flexwing.analysis.static import solve_static
-from flexwing.errors import ConvergenceError, InputError
+from flexwing.errors import ConvergenceError, InputError, whole_number
 from flexwing.results.flutter import REAL_TOL, Crossing, FlutterResult, SpeedPoint
 from flexwing.model import Case
 from flexwing.numerics import linear_assignment
@@ -64,6 +64,13 @@ class _Evaluator:
                              hint=f"allowed: {', '.join(APPROACHES)}")
         if approach == "incremental" and u0 is None:
             raise InputError("u0", "the incremental approach needs the prestress speed U0", hint="e.g. --u0 20")
+        if u0 is not None and (isinstance(u0, bool) or not isinstance(u0, (int, float, np.floating, np.integer))
+                               or not (np.isfinite(u0) and u0 >= 0)):
+            raise InputError("u0", "the prestress speed U0 must be a finite number >= 0 (m/s)", value=u0)
+        if case.is_free:
+            raise InputError("case", "a free aircraft has no static equilibrium of its own to analyse about "
+                             "(held nowhere, it drifts as a rigid body)",
+                             hint="flexwing.stability_sweep analyses it about its trim")
         from flexwing.aero.strips import make_aero_model
 
         self.case = case
@@ -242,6 +249,42 @@ def _oscillatory(vals):
     return np.abs(vals.imag) > REAL_TOL * np.maximum(np.abs(vals), 1.0)
 
 
+def check_sweep_speeds(speeds, key: str = "speeds", *, first_zero: bool = True, minimum: int = 2) -> np.ndarray:
+    """The speeds of a sweep as a float array: at least ``minimum``, finite, increasing, and > 0
+    (the first may be 0 with ``first_zero``); else an InputError naming ``key``."""
+    try:
+        u = np.asarray(speeds, float)
+    except (TypeError, ValueError):
+        raise InputError(key, "must be a sequence of numbers (m/s)", value=repr(speeds)) from None
+    if u.ndim != 1 or u.size < minimum:
+        raise InputError(key, f"need at least {minimum} increasing speed{'s' if minimum > 1 else ''}, "
+                         f"got {u.tolist()}", value=u.tolist())
+    if not np.all(np.isfinite(u)) or np.any(np.diff(u) <= 0):
+        raise InputError(key, f"need finite, increasing speeds, got {u.tolist()}", value=u.tolist())
+    if u[0] < 0 or (u[0] == 0 and not first_zero):
+        raise InputError(key, f"need speeds {'>= 0' if first_zero else '> 0'}, got {u.tolist()}", value=u.tolist())
+    return u
+
+
+def check_sweep_options(case: Case, n_modes, n_basis, tolerance) -> None:
+    """The tracked modes (a whole number >= 1), the modal basis (None, or as many modes as are
+    tracked and as the case's damping ratios need) and the refinement tolerance (finite, > 0, m/s)."""
+    whole_number(n_modes, "n_modes")
+    if n_basis is not None:
+        whole_number(n_basis, "n_basis")
+        d = case.damping
+        damped = (d.kind_modes if d.by_kind else len(d.ratios)) if (d.ratios or d.by_kind) else 0
+        need = max(int(n_modes), damped)
+        if n_basis < need:
+            raise InputError("n_basis", f"a basis of {n_basis} modes is smaller than the {need} modes "
+                             + ("tracked" if need == n_modes else "the case's [damping] ratios damp"),
+                             value=n_basis, hint=f"n_basis >= {need}, or None (every unknown)")
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float, np.floating, np.integer)) \
+            or not (np.isfinite(tolerance) and tolerance > 0):
+        raise InputError("tolerance", "the refinement tolerance of a crossing must be a finite number > 0 (m/s)",
+                         value=tolerance)
+
+
 def flutter_sweep(
     case: Case,
     speeds,
@@ -261,10 +304,8 @@ def flutter_sweep(
     ``lift_deficiency``: ``"jones"`` (the aerodynamic model's own lag states, state-space
     eigenvalues), ``"theodorsen"`` (exact Theodorsen function, p-k method; ``wagner`` and
     ``riso`` models) or a function C(k) of the reduced frequency (p-k method with it)."""
-    speeds = np.asarray(speeds, float)
-    if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0):
-        raise InputError("speeds", f"need at least two increasing speeds, got {speeds.tolist()}",
-                         value=speeds.tolist())
+    speeds = check_sweep_speeds(speeds)
+    check_sweep_options(case, n_modes, n_basis, tolerance)
     if speeds[0] <= 0:
         speeds = speeds.copy()
         speeds[0] = max(1e-3, 1e-3 * speeds[1])  # the strip model needs U > 0

@@ -37,8 +37,21 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
     the aerodynamic loads prestress the structure, but their stiffness and damping are left to the
     aeroelastic eigenproblem (:mod:`flexwing.analysis.flutter`).
     """
-    from flexwing.errors import ConvergenceError
+    from flexwing.analysis.static import _same_structure
+    from flexwing.errors import ConvergenceError, InputError, whole_number
 
+    whole_number(n, "n")
+    if about is not None:
+        if undeformed:
+            raise InputError("undeformed", "give either undeformed=True or an equilibrium to take the modes about "
+                             "(about=), not both", value=undeformed)
+        if not isinstance(about, StaticResult):
+            raise InputError("about", f"must be a StaticResult (an equilibrium), got {type(about).__name__}",
+                             value=repr(about)[:80])
+        if not _same_structure(about.case, case):
+            raise InputError("about", "is an equilibrium of another structure than the case's "
+                             f"({about.case.title or 'untitled'} against {case.title or 'untitled'})",
+                             hint="solve the case's own equilibrium (solve_static) or leave about out")
     if case.is_free and about is None:  # a free structure has no static equilibrium: about its reference
         undeformed = True
     if undeformed:

@@ -37,14 +37,16 @@ import numpy as np
 import scipy.linalg as sla
 
 from flexwing.analysis.period_map import SPEED, PeriodMapOptions, WingPeriodMap
-from flexwing.errors import ConvergenceError, InputError
+from flexwing.errors import ConvergenceError, InputError, whole_number
 from flexwing.numerics import blas_threads
 from flexwing.results.limit_cycle_branch import (  # noqa: F401  (branch_document: part of this module's API)
     END_NAMES, END_REASONS, HopfPoint, LimitCycleBranch, Orbit, branch_document,
 )
-from flexwing.solvers.continuation import ContinuationOptions, EvaluationFailure, Point, follow
+from flexwing.solvers.continuation import BRANCH_POINT, FOLD, ContinuationOptions, EvaluationFailure, Point, follow
 from flexwing.solvers.periodic import NEIMARK_SACKER, PERIOD_DOUBLING, OrbitData, PeriodicOrbits, hopf_kind, hopf_start
 
+#: the special points a branch may stop at (``stop_at``)
+STOP_KINDS = (FOLD, BRANCH_POINT, PERIOD_DOUBLING, NEIMARK_SACKER)
 #: weight of the pseudo-accelerations a in the continuation norm, relative to their natural scale:
 #: their stiff (axial, shear) components carry the integrator's Newton error amplified by the
 #: stiff frequencies squared, which must stay below the corrector tolerance
@@ -192,13 +194,23 @@ def lco_continuation(case, *, speeds: tuple[float, float] | None = None, paramet
         if parameter != SPEED:
             raise InputError("speeds", f"the range of {parameter} is needed", hint="speeds=(low, high)")
         speeds = (5.0, 60.0)
-    lo, hi = (float(v) for v in speeds)
+    try:
+        lo, hi = (float(v) for v in speeds)
+    except (TypeError, ValueError):
+        raise InputError("speeds", "must be the two ends (low, high) of the range", value=repr(speeds)) from None
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise InputError("speeds", f"need low < high, got {speeds}", value=speeds)
     if parameter == SPEED and lo <= 0:
         raise InputError("speeds", f"speeds must be > 0, got {speeds}", value=speeds)
-    if max_orbits < 1:
-        raise InputError("max_orbits", f"must be >= 1, got {max_orbits}", value=max_orbits)
+    whole_number(max_orbits, "max_orbits")
+    whole_number(hopf_points, "hopf_points", 2)  # the points of the first bracket of the Hopf speed
+    if isinstance(stop_at, str):
+        raise InputError("stop_at", f"must be a sequence of special points, got the text {stop_at!r}",
+                         value=stop_at, hint=f"e.g. ({stop_at!r},)")
+    unknown = [k for k in stop_at if k not in STOP_KINDS]
+    if unknown:
+        raise InputError("stop_at", f"unknown special point {unknown[0]!r}", value=list(stop_at),
+                         hint="allowed: " + ", ".join(STOP_KINDS))
     for name, v in (("first_step_deg", first_step_deg), ("max_step_deg", max_step_deg), ("tolerance", tolerance)):
         if not (math.isfinite(v) and v > 0):
             raise InputError(name, f"must be > 0, got {v}", value=v)

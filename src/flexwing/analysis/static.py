@@ -55,7 +55,18 @@ def solve_static(
     continuation along a path.  Non-convergence is
     reported on the result (``converged``, ``load_level``, ``message``), not raised.
     """
-    U = case.flight.speed if speed is None else float(speed)
+    U = case.flight.speed if speed is None else check_speed(speed)
+    if case.is_free:
+        from flexwing.errors import InputError
+
+        raise InputError("case", "a free aircraft has no static equilibrium of its own (held nowhere, it drifts as "
+                         "a rigid body)", hint="flexwing.trim for its steady flight, flexwing.stability_sweep for "
+                         "its modes about trim, solve_modes for its modes in vacuo")
+    if initial is not None and not isinstance(initial, StaticResult):
+        from flexwing.errors import InputError
+
+        raise InputError("initial", f"must be a StaticResult (an earlier solve), got {type(initial).__name__}",
+                         value=repr(initial)[:80])
     beam = initial.beam if initial is not None and _same_structure(initial.case, case) else None
     system = static_residual(case, speed=U, linear_structure=linear_structure, aerodynamics=aerodynamics,
                              gravity=gravity, beam=beam)
@@ -93,6 +104,24 @@ def _strip_quantities(system: Residual, state) -> StripQuantities:
     return StripQuantities(compute)
 
 
+def check_speed(speed, key: str = "speed") -> float:
+    """A flight speed given as an argument: a finite number >= 0 (m/s), else an InputError (the
+    case file's ``flight.speed`` is checked so; an argument bypasses that check)."""
+    import math
+
+    from flexwing.errors import InputError
+
+    if isinstance(speed, bool):
+        raise InputError(key, "must be a number (m/s)", value=speed)
+    try:
+        U = float(speed)
+    except (TypeError, ValueError):
+        raise InputError(key, "must be a number (m/s)", value=repr(speed)) from None
+    if not (math.isfinite(U) and U >= 0):
+        raise InputError(key, "must be a finite number >= 0 (m/s)", value=U)
+    return U
+
+
 def _same_structure(a: Case, b: Case) -> bool:
     """Whether two cases differ at most in their flight speed (the mesh of one serves the other)."""
     from dataclasses import replace
@@ -111,9 +140,19 @@ def static_path(case: Case, speeds, *, linear_structure: bool = False, progress=
     """
     import numpy as np
 
+    from flexwing.errors import InputError
+
+    try:
+        path = np.asarray(speeds, float)
+    except (TypeError, ValueError):
+        raise InputError("speeds", "must be a sequence of numbers (m/s)", value=repr(speeds)) from None
+    if path.ndim != 1 or path.size < 1:
+        raise InputError("speeds", "must be a sequence of one or more speeds (m/s)", value=path.tolist())
+    for U in path:
+        check_speed(U, "speeds")
     results: list[StaticResult] = []
     prev = None
-    for U in np.asarray(speeds, float):
+    for U in path:
         res = None
         if prev is not None and prev.converged:
             res = solve_static(case, speed=U, linear_structure=linear_structure, initial=prev)

@@ -322,13 +322,19 @@ def trim(case: Case, *, speed: float | None = None, load_factor: float = 1.0, ri
     (``load_factor`` 1) or a steady pull-up; ``rigid``: the aircraft made rigid.  ``initial`` (a
     trim of the same aircraft, e.g. at a neighbouring speed) starts Newton there.
     Non-convergence is reported on the result, not raised."""
-    from flexwing.analysis.static import static_residual
+    from flexwing.analysis.static import check_speed, static_residual
 
-    U = case.flight.speed if speed is None else float(speed)
+    U = case.flight.speed if speed is None else check_speed(speed)
     if not U > 0:
         raise InputError("speed", "trim needs a flight speed > 0", value=U)
     if not (np.isfinite(load_factor) and load_factor > 0):
         raise InputError("load_factor", "must be a number > 0", value=load_factor)
+    if rigid and not (np.isfinite(rigid_factor) and rigid_factor >= 1):
+        raise InputError("rigid_factor", "the stiffness factor of the aircraft made rigid must be a finite "
+                         "number >= 1", value=rigid_factor)
+    if initial is not None and not isinstance(initial, TrimResult):
+        raise InputError("initial", f"must be a TrimResult (a trim of the same aircraft), got "
+                         f"{type(initial).__name__}", value=repr(initial)[:80])
     work = case.stiffened(rigid_factor) if rigid else case
     if case.flight.density <= 0:
         raise InputError("flight.density", "trim needs air: a density > 0", value=case.flight.density)
@@ -438,9 +444,15 @@ def trim_path(case: Case, speeds, *, load_factor: float = 1.0, rigid: bool = Fal
               **options) -> list[TrimResult]:
     """Trims over ``speeds`` by continuation: each trim starts the next (a failure restarts from
     the undeformed aircraft)."""
+    try:
+        path = np.asarray(speeds, float)
+    except (TypeError, ValueError):
+        raise InputError("speeds", "must be a sequence of numbers (m/s)", value=repr(speeds)) from None
+    if path.ndim != 1 or path.size < 1:
+        raise InputError("speeds", "must be a sequence of one or more speeds (m/s)", value=path.tolist())
     out: list[TrimResult] = []
     prev = None
-    for U in np.asarray(speeds, float):
+    for U in path:
         res = trim(case, speed=float(U), load_factor=load_factor, rigid=rigid, initial=prev, **options)
         if not res.converged and prev is not None:
             res = trim(case, speed=float(U), load_factor=load_factor, rigid=rigid, **options)

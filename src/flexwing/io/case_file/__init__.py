@@ -84,6 +84,13 @@ def shipped_cases() -> dict[str, Path]:
 def load_case(path: str | Path) -> Case:
     """Read and validate a case file.  ``path`` may also be the name of a shipped case
     (``"tang_dowell_store"``, see :func:`shipped_cases`) when no such file exists."""
+    import os
+
+    if isinstance(path, Case):
+        raise InputError("path", "is already a Case: give it to the analysis as it is", value=repr(path)[:80])
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError("path", f"must be the name of a case file or of a shipped case, got {type(path).__name__}",
+                         value=repr(path)[:80], hint="shipped cases: " + ", ".join(shipped_cases()))
     if not str(path).strip():
         raise InputError("CASE", "an empty case name", value=str(path),
                          hint="a case file, or a shipped case: " + ", ".join(shipped_cases()))
@@ -106,8 +113,15 @@ def load_case(path: str | Path) -> Case:
 
 
 def loads_case(text: str, name: str = "<string>") -> Case:
-    """Validate case-file text; ``name`` is used in messages.  A relative airfoil path is taken
-    relative to the current folder."""
+    """Validate case-file text (a str, or UTF-8 bytes); ``name`` is used in messages.  A relative
+    airfoil path is taken relative to the current folder."""
+    if isinstance(text, (bytes, bytearray)):
+        try:
+            text = bytes(text).decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise InputError(name, f"is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    if not isinstance(text, str):
+        raise InputError("text", f"must be the text of a case file, got {type(text).__name__}", value=repr(text)[:80])
     return _load_text(text, name=name, base_dir=Path.cwd())
 
 
@@ -142,8 +156,16 @@ def set_case_value(case: Case, key: str, value: Any) -> Case:
 def set_case_values(case: Case, items) -> Case:
     """``case`` with several dotted keys replaced, in order, and validated once at the end: keys that
     go together (``aero.tip_loss`` and ``aero.tip_loss_tau``) can be changed together.  ``items``:
-    (key, value) pairs; one pair is :func:`set_case_value`."""
-    items = [(k, v) for k, v in items]
+    (key, value) pairs, or a mapping of keys to values; one pair is :func:`set_case_value`."""
+    from collections.abc import Mapping
+
+    if isinstance(items, Mapping):  # {key: value}: its pairs, in order
+        items = list(items.items())
+    try:
+        items = [(k, v) for k, v in items]
+    except (TypeError, ValueError):
+        raise InputError("items", "must be (key, value) pairs or a mapping of keys to values",
+                         value=repr(items)[:80]) from None
     if len(items) <= 1:
         return set_case_value(case, *items[0]) if items else case
     from flexwing.io.case_file.convert import _plain, case_to_document

@@ -122,6 +122,8 @@ def write_result(out_dir, name: str, doc=None, *, result=None, case=None, attrs=
     CSV tables once the Dataset is built), ``"dropped"`` (planned, but this kind of result has
     no such file) and ``"written"`` (complete on disk).  Returns the paths written, by role.
     """
+    if not isinstance(name, str) or not name.strip() or name != Path(name).name:
+        raise InputError("name", f"must be a plain file name (no folder, not empty), got {name!r}", value=name)
     folder = Path(out_dir)
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -240,6 +242,11 @@ def _tables(ds) -> dict[str, list[dict]]:
 
 def result_file(path) -> Path:
     """The NAME.nc of a result given by any of its files (NAME.json, NAME.csv, NAME.case.toml)."""
+    import os
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError("path", f"must be the name of a result file, got {type(path).__name__}",
+                         value=repr(path)[:80], hint="the NAME.nc written by --out of any command")
     if not str(path).strip():
         raise InputError("RESULT", "an empty file name", value=str(path),
                          hint="give the NAME.nc written by --out of any command")

@@ -27,8 +27,9 @@ class Modes:
     name: ClassVar[str] = "modes"
 
     def __post_init__(self):
-        if self.n < 1:
-            raise InputError("--n", f"must be >= 1, got {self.n}", value=self.n)
+        from flexwing.errors import whole_number
+
+        whole_number(self.n, "--n")
 
     def outputs(self) -> tuple[Output, ...]:
         r = range(1, self.n + 1)
@@ -91,6 +92,15 @@ class Flutter:
                              hint=f"allowed: {', '.join(APPROACHES)}")
         if self.approach == "incremental" and self.u0 is None:
             raise InputError("--u0", "the incremental approach needs the prestress speed U0", hint="e.g. --u0 20")
+        from flexwing.analysis.flutter import check_sweep_speeds
+        from flexwing.errors import whole_number
+
+        check_sweep_speeds(self.speeds, "--speeds")
+        whole_number(self.n_modes, "--modes")
+        if isinstance(self.tolerance, bool) or not (np.isfinite(float(self.tolerance)) and self.tolerance > 0):
+            raise InputError("--tolerance", "must be a finite number > 0 (m/s)", value=self.tolerance)
+        if self.u0 is not None and not (np.isfinite(float(self.u0)) and self.u0 >= 0):
+            raise InputError("--u0", "must be a finite number >= 0 (m/s)", value=self.u0)
 
     def outputs(self) -> tuple[Output, ...]:
         return (Output("flutter_speed", ("flutter_speed_m_s",)),

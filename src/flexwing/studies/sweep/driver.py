@@ -63,6 +63,10 @@ def sweep(
         case = load_case(case)
     if isinstance(analysis, str):
         analysis = analysis_named(analysis)
+    if not (callable(analysis) and callable(getattr(analysis, "outputs", None)) and hasattr(analysis, "name")):
+        raise InputError("analysis", f"must be an analysis of a sweep (Modes, Static, Flutter or Simulate of "
+                         f"flexwing.studies.sweep) or its name, got {analysis!r}"[:200],
+                         hint="e.g. Modes(n=6), or \"modes\"")
     if resume and out is None:
         raise InputError("--resume", "needs the folder of the earlier run", hint="give --out DIR")
     grid = Grid.of(vary, zip)
