@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import numbers
 import signal
 import threading
 from dataclasses import dataclass, replace
@@ -30,7 +31,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from flexwing.analysis.excitation import Perturbation, apply_perturbations, strain_consistent  # noqa: F401
-from flexwing.errors import ConvergenceError, InputError
+from flexwing.errors import ConvergenceError, InputError, whole_number
 from flexwing.results.history import InitialCondition, TimeHistory, section_twists
 from flexwing.model import Case
 from flexwing.numerics import blas_threads
@@ -124,6 +125,149 @@ def _as_tuple(x) -> tuple:
     return (x,)
 
 
+# ---- checks of the arguments (before any work) -------------------------------------------------
+def _check_number(key: str, value) -> None:
+    """A real number (not text, a bool or an array), else an InputError naming ``key``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InputError(key, f"must be a number, got {type(value).__name__} {value!r}", value=value,
+                         hint=f"e.g. {key}=1e-3" if key == "dt" else None)
+
+
+def _check_instance(key: str, value, types, what: str) -> None:
+    """``value`` None or one of ``types``, else an InputError naming ``key`` and ``what`` it takes."""
+    if value is not None and not isinstance(value, types):
+        raise InputError(key, f"expected {what}, got {type(value).__name__} {value!r}", value=value)
+
+
+def _is_gust(g) -> bool:
+    """A gust as :class:`~flexwing.system.inputs.Flow` uses one: ``vertical(s)``, ``start``, ``x0``."""
+    return not isinstance(g, (str, dict)) and callable(getattr(g, "vertical", None)) \
+        and hasattr(g, "start") and hasattr(g, "x0")
+
+
+def _check_trim(trim, case: Case, U: float) -> None:
+    """A given trim must have converged, at the run's speed (to round-off), of this aircraft."""
+    from flexwing.analysis.trim import _same_aircraft
+    from flexwing.results.trim import TrimResult
+
+    _check_instance("trim", trim, TrimResult, "a TrimResult (flexwing.trim)")
+    if trim is None:
+        return
+    if not trim.converged:
+        raise InputError("trim", f"the trim at U = {trim.speed:g} m/s did not converge ({trim.message}): a run "
+                         "from it would start out of equilibrium", value=f"converged=False at {trim.speed:g} m/s",
+                         hint="give a converged trim, or leave trim out to trim at the run's speed")
+    if not case.is_free:
+        raise InputError("trim", "the case is not a free aircraft (no [body]): it has no trim to start from",
+                         value=f"trim at {trim.speed:g} m/s", hint="leave trim out")
+    if trim.rigid:
+        raise InputError("trim", "the trim is of the rigid aircraft (rigid=True): its undeformed structure is not "
+                         "an equilibrium of the flexible one", value="rigid=True",
+                         hint="trim with rigid=False, or leave trim out")
+    if not _same_aircraft(trim.case, case):
+        n, m = getattr(trim.beam, "n_node", None), build_beam(case).n_node
+        sizes = f" ({n} nodes, the case's {m})" if n != m else ""
+        raise InputError("trim", f"the trim is of another aircraft{sizes} (the case {trim.case.title!r}, "
+                         f"the run's {case.title!r}, or its properties differ)", value=trim.case.title,
+                         hint="trim this case (flexwing.trim(case, speed=...)), or leave trim out")
+    if abs(trim.speed - U) > 1e-9 * max(1.0, abs(U)):
+        raise InputError("trim", f"the trim is at U = {trim.speed:g} m/s, the run at {U:g} m/s: the aircraft would "
+                         "start out of equilibrium", value=trim.speed,
+                         hint=f"trim at {U:g} m/s (flexwing.trim(case, speed={U:g})), or leave trim out")
+
+
+def _structure(beam: BeamModel) -> tuple:
+    """What a state must fit: nodes, elements, hinges and unknowns (generalised velocities)."""
+    topo = beam.topology
+    return beam.n_node, beam.n_elem, len(topo.hinges), topo.n_dof
+
+
+def _check_history(hist: TimeHistory, beam: BeamModel) -> None:
+    """The final state of ``hist`` must be of the structure ``beam`` (the case's): the same
+    nodes, elements, hinges and unknowns, and finite; lag states of another shape (another
+    aerodynamic model) are replaced by the steady ones, as before."""
+    fs = hist.final_state
+    n, n_elem, n_hinge, n_dof = _structure(beam)
+    want = f"{n} nodes, {n_elem} elements, {n_hinge} hinges, {n_dof} unknowns"
+    hint = "continue a run of the same structure: the same elements, members, clamps and hinges"
+    if hist.beam is not None and (_structure(hist.beam) != _structure(beam)
+                                  or not np.array_equal(hist.beam.conn, beam.conn)):
+        n1, e1, h1, d1 = _structure(hist.beam)
+        raise InputError("initial", f"the history is of another structure ({n1} nodes, {e1} elements, {h1} hinges, "
+                         f"{d1} unknowns) than the case ({want})", value=f"{n1} nodes", hint=hint)
+    shapes = {"x": (n, 3), "p": (n, 4), "phi": (n_hinge,), "v": (n_dof,)}
+    for name, shape in shapes.items():
+        a = np.asarray(getattr(fs, name))
+        if a.shape != shape:
+            raise InputError("initial", f"the history's final state is of another structure: {name} has the shape "
+                             f"{a.shape}, the case's {shape} ({want})", value=a.shape, hint=hint)
+        if not np.all(np.isfinite(a)):
+            raise InputError("initial", f"the history's final state holds NaN or Inf (in {name})", value=name)
+    X = np.asarray(fs.X)
+    if X.ndim != 2 or not np.all(np.isfinite(X)):
+        raise InputError("initial", f"the history's final lag states must be a finite (n_strip, n_s) array, got "
+                         f"the shape {X.shape}", value=X.shape)
+
+
+def _check_initial_condition(ic: InitialCondition, beam: BeamModel) -> None:
+    """An :class:`InitialCondition` of the structure ``beam``: positions (n_node, 3), quaternions
+    (n_node, 4), hinge angles (n_hinge,) and velocities (n_node, 6), finite."""
+    n, _, n_hinge, _ = _structure(beam)
+    st = ic.state
+    if not isinstance(st, BeamState):
+        raise InputError("initial", f"InitialCondition.state must be a BeamState, got {type(st).__name__}",
+                         value=type(st).__name__, hint="e.g. BeamState.reference(build_beam(case))")
+    arrays = {"state.x": (st.x, (n, 3)), "state.p": (st.p, (n, 4)), "state.phi": (st.phi, (n_hinge,))}
+    if ic.velocity is not None:
+        arrays["velocity"] = (ic.velocity, (n, 6))
+    for name, (a, shape) in arrays.items():
+        try:
+            a = np.asarray(a, float)
+        except (TypeError, ValueError):
+            raise InputError("initial", f"InitialCondition.{name} must be an array of numbers of the shape {shape}",
+                             value=type(a).__name__) from None
+        if a.shape != shape:
+            raise InputError("initial", f"InitialCondition.{name} must have the shape {shape} (the case has {n} "
+                             f"nodes, {n_hinge} hinges), got {a.shape}", value=a.shape)
+        if not np.all(np.isfinite(a)):
+            raise InputError("initial", f"InitialCondition.{name} holds NaN or Inf", value=name,
+                             hint="give finite numbers")
+
+
+def _check_aero_states(X, shape: tuple) -> None:
+    """An :class:`InitialCondition`'s lag states: finite, of the run's shape (n_strip, n_s)."""
+    try:
+        a = np.asarray(X, float)
+    except (TypeError, ValueError):
+        raise InputError("initial", f"InitialCondition.aero_states must be an array of numbers of the shape {shape}",
+                         value=type(X).__name__) from None
+    if a.shape != tuple(shape):
+        raise InputError("initial", f"InitialCondition.aero_states must have the shape {tuple(shape)} (strips, lag "
+                         f"states of the model), got {a.shape}", value=a.shape,
+                         hint="or None: the steady states of the start")
+    if not np.all(np.isfinite(a)):
+        raise InputError("initial", "InitialCondition.aero_states holds NaN or Inf", value="aero_states")
+
+
+def _check_controls(controls, case: Case, flying: bool) -> dict:
+    """The control inputs as {name: input} (:func:`flexwing.system.controls.control_inputs`), of
+    controls of the case, with air to act in."""
+    from flexwing.system.controls import ControlSchedule, control_inputs
+
+    controls = control_inputs(controls, "controls")
+    if not controls:
+        return controls
+    if not case.controls:
+        raise InputError("--control", "the case has no controls (no [[control]] tables): there is nothing to "
+                         "deflect", value=", ".join(controls),
+                         hint="add [[control]] surfaces, or leave the controls out")
+    if not flying:
+        raise InputError("--control", "the control surfaces act through the strips: they need air "
+                         "(speed > 0, density > 0)", value=", ".join(controls))
+    ControlSchedule(case.control_names(), controls, key="controls")  # the names and deflections
+    return controls
+
+
 @dataclass
 class _Run:
     """Everything a run needs, built by :func:`_prepare`."""
@@ -143,18 +287,43 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
              gravity, aerodynamics, damping, options, controls=None, trim=None, scheme=GENERALISED_ALPHA) -> _Run:
     from flexwing.system.damping import kind_labeller, structural_damping
 
-    U = case.flight.speed if speed is None else float(speed)
-    if not (U >= 0 and math.isfinite(U)):
-        raise InputError("speed", f"must be >= 0, got {speed}", value=speed)
+    from flexwing.analysis.static import check_speed
+
+    U = case.flight.speed if speed is None else check_speed(speed)
+    _check_number("dt", dt)
+    _check_number("t_end", t_end)
     if not (dt > 0 and math.isfinite(dt)):
         raise InputError("dt", f"must be > 0, got {dt}", value=dt)
     if not (t_end > 0 and math.isfinite(t_end)):
         raise InputError("t_end", f"must be > 0, got {t_end}", value=t_end)
+    if dt > t_end:  # the run would march past t_end (ceil(t_end / dt) steps)
+        raise InputError("dt", f"the time step {dt:g} s is longer than t_end {t_end:g} s", value=dt,
+                         hint="give a step at most the duration, e.g. dt=1e-3")
     gusts = _as_tuple(gusts)
+    for g in gusts:
+        if not _is_gust(g):
+            raise InputError("gusts", f"expected a gust (OneMinusCosineGust, HarmonicGust or SharpEdgedGust) or a "
+                             f"sequence of them, got {type(g).__name__} {g!r}", value=g,
+                             hint="e.g. gusts=OneMinusCosineGust(amplitude=1.0, length=5.0)")
+    for p in _as_tuple(perturbation):
+        if not isinstance(p, (Perturbation, str)):
+            raise InputError("perturbation", f"expected a Perturbation or its text, or a sequence of them, got "
+                             f"{type(p).__name__} {p!r}", value=p,
+                             hint='e.g. "tip-velocity=0.1" or Perturbation("tip-velocity", 0.1)')
+    _check_instance("root_pitch", root_pitch, RootPitch, "a RootPitch (HarmonicPitch, MexicanHatPitch or "
+                    "TabulatedPitch)")
+    _check_instance("speed_ramp", speed_ramp, SpeedRamp, "a SpeedRamp(final_speed, duration, start)")
+    _check_instance("options", options, IntegratorOptions, "IntegratorOptions (flexwing.solvers.integrator)")
+    if root_pitch is not None and case.is_free:
+        raise InputError("root_pitch", "a free aircraft ([body]) has no clamp to pitch: a prescribed root pitch "
+                         "turns the clamps", value=repr(root_pitch),
+                         hint="leave root_pitch out; excite the aircraft with controls, a gust or a perturbation")
     perturbation = tuple(p if isinstance(p, Perturbation) else Perturbation.parse(p) for p in _as_tuple(perturbation))
     flying = aerodynamics and U > 0 and case.flight.density > 0
     if (gusts or speed_ramp is not None) and not flying:
         raise InputError("gust", "gusts and speed ramps need aerodynamics (speed > 0, density > 0)")
+    controls = _check_controls(controls, case, flying)
+    _check_trim(trim, case, U)
     theta0 = root_pitch.angle(0.0) if root_pitch is not None else 0.0
     if theta0:
         case = replace(case, flight=replace(case.flight, root_aoa_deg=case.flight.root_aoa_deg + math.degrees(theta0)))
@@ -169,15 +338,21 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
     if isinstance(initial, TimeHistory):
         if initial.final_state is None:
             raise InputError("initial", "this history has no final state to continue from")
-        beam = initial.beam if initial.beam is not None else build_beam(case)
+        own = build_beam(case)
+        _check_history(initial, own)
+        beam = initial.beam if initial.beam is not None else own
         fs = initial.final_state
         eq = BeamState(fs.x, fs.p, fs.phi)
-        try:
-            ref = dynamic_equilibrium(case, beam, U, aero_model, gravity)
-        except ConvergenceError:  # no equilibrium (past divergence): about the start itself
+        if case.is_free:  # a free aircraft has no static equilibrium: about the start itself
             ref = eq
+        else:
+            try:
+                ref = dynamic_equilibrium(case, beam, U, aero_model, gravity)
+            except ConvergenceError:  # no equilibrium (past divergence): about the start itself
+                ref = eq
     elif isinstance(initial, InitialCondition):
         beam = build_beam(case)
+        _check_initial_condition(initial, beam)
         st = initial.state
         eq = BeamState(np.array(st.x, float), np.array(st.p, float), np.array(st.phi, float))
     elif initial is None and case.is_free:  # a free aircraft starts from its trim (or at rest, without air)
@@ -217,6 +392,8 @@ def _prepare(case, *, speed, dt, t_end, model, perturbation, gusts, root_pitch, 
     flow = Flow(U, gusts, speed_ramp)
     residual = Residual(case, beam, speed=U, model=aero_model, gravity=gravity, damping=C, flow=flow,
                         root_pitch=root_pitch, pitch_offset=theta0)
+    if isinstance(initial, InitialCondition) and initial.aero_states is not None:
+        _check_aero_states(initial.aero_states, residual.X_shape)
     inputs = _aircraft_inputs(residual, trim, controls)
     residual = residual.with_inputs(**inputs)
     system = Dynamics(residual)
@@ -289,10 +466,10 @@ def _aircraft_inputs(residual: Residual, trim, controls) -> dict:
     if controls:
         from flexwing.system.controls import ControlSchedule
 
-        if residual.controls is None:
+        if residual.controls is None:  # refused before by _check_controls
             raise InputError("--control", "the control surfaces act through the strips: they need air "
                              "(speed > 0, density > 0) and [[control]] tables", value=", ".join(controls))
-        out["control_input"] = ControlSchedule(residual.controls.names, controls)
+        out["control_input"] = ControlSchedule(residual.controls.names, controls, key="controls")
     return out
 
 
@@ -381,10 +558,10 @@ def simulate(
     A step that fails even after the cut-backs ends the run: the history holds every finished
     step and ``converged`` is False with a message (time reached, residual, likely cause).
     """
-    if record_every < 1:
-        raise InputError("record_every", f"must be >= 1, got {record_every}", value=record_every)
+    whole_number(record_every, "record_every")
     if scheme not in SCHEMES:
         raise InputError("scheme", f"must be one of {', '.join(SCHEMES)}, got {scheme!r}", value=scheme)
+    _check_instance("options", options, IntegratorOptions, "IntegratorOptions (flexwing.solvers.integrator)")
     with blas_threads(1):
         return _simulate(case, t_end=t_end, speed=speed, dt=dt, model=model, perturbation=perturbation, gusts=gusts,
                          root_pitch=root_pitch, speed_ramp=speed_ramp, initial=initial, gravity=gravity,

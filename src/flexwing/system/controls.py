@@ -26,10 +26,21 @@ from flexwing.errors import InputError
 MAX_DEFLECTION_DEG = 45.0
 
 
+def _check_finite(key: str, value, unit: str) -> None:
+    """``value`` must be a finite number (``unit`` for the message)."""
+    if not (isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+            and math.isfinite(value)):
+        raise InputError(key, f"must be a finite number ({unit}), got {value!r}", value=value)
+
+
 @dataclass(frozen=True)
 class StepInput:
     amplitude_deg: float
     start: float = 0.0
+
+    def __post_init__(self):
+        _check_finite("control.amplitude", self.amplitude_deg, "deg")
+        _check_finite("control.start", self.start, "s")
 
     def deflection_deg(self, t: float) -> float:
         return self.amplitude_deg if t >= self.start else 0.0
@@ -44,6 +55,8 @@ class DoubletInput:
     def __post_init__(self):
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise InputError("control.duration", f"must be > 0, got {self.duration}", value=self.duration)
+        _check_finite("control.amplitude", self.amplitude_deg, "deg")
+        _check_finite("control.start", self.start, "s")
 
     def deflection_deg(self, t: float) -> float:
         s = t - self.start
@@ -166,18 +179,47 @@ def parse_control(text: str, key: str = "--control"):
                      hint=forms.replace("NAME=", "") + " (degrees, seconds)")
 
 
-class ControlSchedule:
-    """The controls' deflection increments (rad, in the order of ``names``) at a time."""
+#: the control inputs in time (what :func:`parse_control` gives)
+INPUTS = (StepInput, DoubletInput, TableInput)
 
-    def __init__(self, names, inputs: dict):
+
+def control_inputs(inputs, key: str = "--control") -> dict:
+    """``{name: input}`` with every input one of :data:`INPUTS`; a text input (``"step:1"``,
+    ``"doublet:3:0.2"``, ``"table:FILE.csv"``) is read by :func:`parse_control`.  Anything else is
+    an InputError naming ``key``, the control and the value."""
+    if inputs is None:
+        return {}
+    if not isinstance(inputs, dict):
+        raise InputError(key, f"expected a dict of control name -> input, got {type(inputs).__name__} {inputs!r}",
+                         value=inputs, hint='e.g. {"elevator": "doublet:3:0.2"} or {"elevator": StepInput(2.0)}')
+    out = {}
+    for name, u in inputs.items():
+        if not isinstance(name, str):
+            raise InputError(key, f"control names are text, got {type(name).__name__} {name!r}", value=name)
+        if isinstance(u, str):
+            u = parse_control(f"{name}={u}", key)[1]
+        elif not isinstance(u, INPUTS):
+            raise InputError(key, f"the input of {name!r} must be a StepInput, DoubletInput or TableInput, or its "
+                             f"text, got {type(u).__name__} {u!r}", value=u,
+                             hint="step:AMP_DEG[:START_S], doublet:AMP_DEG:DURATION_S[:START_S] or table:FILE.csv")
+        out[name] = u
+    return out
+
+
+class ControlSchedule:
+    """The controls' deflection increments (rad, in the order of ``names``) at a time; ``inputs``
+    as :func:`control_inputs` takes them, errors naming ``key``."""
+
+    def __init__(self, names, inputs: dict, key: str = "--control"):
+        inputs = control_inputs(inputs, key)
         unknown = [n for n in inputs if n not in names]
         if unknown:
-            raise InputError("--control", f"{unknown[0]!r} is not a control of the case", value=unknown[0],
+            raise InputError(key, f"{unknown[0]!r} is not a control of the case", value=unknown[0],
                              hint="controls: " + (", ".join(names) or "none (add [[control]] surfaces)"))
         for n, u in inputs.items():
             for v in (getattr(u, "amplitude_deg", 0.0), *getattr(u, "deflections_deg", ())):
                 if not (math.isfinite(v) and abs(v) <= MAX_DEFLECTION_DEG):
-                    raise InputError("--control", f"deflection of {n!r} must be within +-{MAX_DEFLECTION_DEG:g} deg, "
+                    raise InputError(key, f"deflection of {n!r} must be within +-{MAX_DEFLECTION_DEG:g} deg, "
                                      f"got {v:g}", value=v)
         self.names = tuple(names)
         self.inputs = dict(inputs)
