@@ -44,6 +44,16 @@ TURBULENCE = ("von-karman", "dryden")
 #: damping ratio below which a mode counts as undamped (its turbulence response is unbounded)
 UNDAMPED = 1e-6
 
+
+def _is_number(v) -> bool:
+    """A real number (not a string, None or a bool)."""
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def _check_speed(speed) -> None:
+    if not (_is_number(speed) and np.isfinite(speed) and speed > 0):
+        raise InputError("speed", f"a gust response needs a speed > 0 (m/s), got {speed!r}", value=speed)
+
 def gust_spectrum(kind: str, omega, *, speed: float, sigma: float, scale: float) -> np.ndarray:
     """One-sided spectrum (m^2/s^2 per rad/s) of the vertical gust velocity met at ``speed``.
 
@@ -54,7 +64,7 @@ def gust_spectrum(kind: str, omega, *, speed: float, sigma: float, scale: float)
         raise InputError("turbulence", f"unknown turbulence spectrum {kind!r}", value=kind,
                          hint="allowed: " + ", ".join(TURBULENCE))
     for name, v in (("sigma", sigma), ("scale", scale), ("speed", speed)):
-        if not (np.isfinite(v) and v > 0):
+        if not (_is_number(v) and np.isfinite(v) and v > 0):
             raise InputError(name, f"must be a finite number > 0, got {v!r}", value=v)
     x = scale * np.asarray(omega, float) / speed
     base = sigma**2 * scale / (np.pi * speed)
@@ -111,6 +121,7 @@ def gust_response(
     ``turbulence`` (``von-karman`` or ``dryden``, rms ``sigma`` m/s, scale ``scale`` m) the
     rms responses, A-bar and N0 are integrated from 0 to the top of ``frequencies_hz`` (on a grid
     refined at low frequency and across the resonances)."""
+    _check_speed(speed)
     f = None if frequencies_hz is None else np.asarray(frequencies_hz, float)
     if f is not None and (f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0) or f[0] < 0
                           or not np.all(np.isfinite(f))):
@@ -194,8 +205,7 @@ def linear_gust_system(case: Case, *, speed: float, approach: str = "nonlinear",
     from flexwing.solvers.eigen import state_space_eigen
     from flexwing.system.linear import gust_input, linearise
 
-    if not (np.isfinite(speed) and speed > 0):
-        raise InputError("speed", f"a gust response needs a speed > 0 (m/s), got {speed!r}", value=speed)
+    _check_speed(speed)
     if case.flight.density <= 0:
         raise InputError("flight.density", "a gust response needs air (density > 0)", value=case.flight.density)
     with blas_threads(1):
@@ -261,6 +271,32 @@ def _turbulence(H: dict, omega: np.ndarray, kind: str, speed: float, sigma: floa
 # ---- discrete (one-minus-cosine) gusts, tuned over their length ------------------------------------
 #: CS-25.341(a): the design gust velocity grows as (H / 350 ft)^(1/6), H the gust gradient
 CS25_REFERENCE_GRADIENT = 106.68  # m (350 ft)
+#: the largest gust gradient H (m), as the command line's ``--tuned-gust`` allows
+MAX_GRADIENT = 1e4
+#: the most time samples of one gust's march (the command line's cap on the steps of a run,
+#: ``flexwing.commands._common.MAX_STEPS``): its inputs and states are held at every sample
+MAX_SAMPLES = 10_000_000
+
+
+def _gust_times(h: float, U: float, f_top: float, tail: float) -> tuple[float, int]:
+    """(dt, number of samples) of the march through a gust of gradient ``h``: the gust, then
+    ``tail`` seconds (the last strip's delay and the settling periods)."""
+    duration = 2 * h / U
+    dt = min(duration / 200.0, 1.0 / (10.0 * f_top))
+    return dt, int(np.ceil((duration + tail + dt) / dt))
+
+
+def _gradient_range(U: float, f_top: float, tail: float) -> tuple[float, float]:
+    """The smallest and largest gradients H (m) whose march takes at most MAX_SAMPLES samples
+    (rounded inwards to three digits)."""
+    dt_top = 1.0 / (10.0 * f_top)
+    h_max = min(MAX_GRADIENT, 0.5 * U * ((MAX_SAMPLES - 2) * dt_top - tail))
+    h_min = 100.0 * U * tail / (MAX_SAMPLES - 202)  # dt = H / (100 U) below 10 U / f_top
+    def rounded(x: float, direction) -> float:  # three significant digits, towards the inside
+        step = 10.0 ** (np.floor(np.log10(x)) - 2)
+        return float(direction(x / step) * step)
+
+    return rounded(h_min, np.ceil), rounded(h_max, np.floor)
 
 
 def tuned_gust(
@@ -286,15 +322,25 @@ def tuned_gust(
     reference velocity, scaled by (H / 106.68 m)^(1/6) for each gradient."""
     from scipy.signal import lsim
 
-    H = np.asarray(gradients_m, float)
+    try:
+        H = np.asarray(gradients_m, float)
+    except (TypeError, ValueError):
+        raise InputError("gradients_m", f"need one or more finite gust gradients H > 0 (m), got {gradients_m!r}",
+                         value=gradients_m) from None
     if H.ndim != 1 or H.size < 1 or not np.all(np.isfinite(H)) or np.any(H <= 0):
-        raise InputError("gradients", "need one or more finite gust gradients H > 0 (m)",
+        raise InputError("gradients_m", "need one or more finite gust gradients H > 0 (m)",
                          value=H.tolist() if H.ndim == 1 else H)
-    if not (np.isfinite(amplitude) and amplitude != 0):
+    if np.any(H > MAX_GRADIENT):
+        h = float(H[np.argmax(H > MAX_GRADIENT)])
+        raise InputError("gradients_m", f"a gust gradient of {h:g} m is longer than {MAX_GRADIENT:g} m, the "
+                         "largest allowed (as on the command line, --tuned-gust)", value=h,
+                         hint="the CS-25.341(a) gradients are 9 to 107 m")
+    if not (_is_number(amplitude) and np.isfinite(amplitude) and amplitude != 0):
         raise InputError("amplitude", f"the gust velocity must be finite and nonzero, got {amplitude!r}",
                          value=amplitude)
-    if not (np.isfinite(settle_periods) and settle_periods > 0):
+    if not (_is_number(settle_periods) and np.isfinite(settle_periods) and settle_periods > 0):
         raise InputError("settle_periods", f"must be > 0, got {settle_periods!r}", value=settle_periods)
+    _check_speed(speed)
     system = linear_gust_system(case, speed=speed, approach=approach, u0=u0, model=model, n_basis=n_basis)
     lin, nf = system.lin, system.lin.n_free
     A = sla.solve(lin.B, lin.A)
@@ -306,6 +352,15 @@ def tuned_gust(
     f_top = auto_top_frequency(system.poles)
     U = system.speed
     delay = (system.x34 - system.x34.min()) / U  # when each strip meets the gust front
+    tail = delay.max() + settle_periods / f1
+    for h in H:  # the march holds its inputs and states at every sample: bound their number first
+        n = _gust_times(h, U, f_top, tail)[1]
+        if n > MAX_SAMPLES:
+            lo, hi = _gradient_range(U, f_top, tail)
+            raise InputError("gradients_m", f"a gust gradient of {h:g} m at {U:g} m/s takes {n:,} time samples, more "
+                             f"than {MAX_SAMPLES:,} (time step 1/10 of the top frequency {f_top:.4g} Hz, or 1/200 of "
+                             f"the gust, and {settle_periods:g} periods of the lowest mode after it)", value=float(h),
+                             hint=f"at {U:g} m/s the gradients allowed are {lo:g} to {hi:g} m")
     gusts = []
     for h in H:
         w0 = amplitude * (h / CS25_REFERENCE_GRADIENT) ** (1.0 / 6.0) if cs25_profile else amplitude

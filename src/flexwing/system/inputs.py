@@ -31,13 +31,26 @@ from flexwing.errors import InputError
 
 
 # ---- gusts -----------------------------------------------------------------------------------
-def _check_gust(amplitude: float, **lengths: float) -> None:
-    """A gust's amplitude must be finite and its lengths (m) finite and > 0."""
+def _real(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+def _check_finite(key: str, value, unit: str) -> None:
+    """``value`` must be a finite number (``unit`` for the message)."""
+    if not (_real(value) and math.isfinite(value)):
+        raise InputError(key, f"must be a finite number ({unit}), got {value!r}", value=value)
+
+
+def _check_gust(amplitude: float, start: float = 0.0, x0: float = 0.0, **lengths: float) -> None:
+    """A gust's amplitude, start (s) and front station x0 (m) must be finite and its lengths (m)
+    finite and > 0."""
     for name, value in lengths.items():
-        if not (value > 0 and math.isfinite(value)):
+        if not (_real(value) and value > 0 and math.isfinite(value)):
             raise InputError(f"gust.{name}", f"must be > 0, got {value}", value=value)
-    if not math.isfinite(amplitude):
+    if not (_real(amplitude) and math.isfinite(amplitude)):
         raise InputError("gust.amplitude", "must be finite", value=amplitude)
+    _check_finite("gust.start", start, "s: the time the front passes x0")
+    _check_finite("gust.x0", x0, "m: the chordwise station of the front at the start")
 
 
 @dataclass(frozen=True)
@@ -50,7 +63,7 @@ class OneMinusCosineGust:
     x0: float = 0.0  # m: global chordwise station of the front at ``start``
 
     def __post_init__(self):
-        _check_gust(self.amplitude, length=self.length)
+        _check_gust(self.amplitude, self.start, self.x0, length=self.length)
 
     def vertical(self, s):
         s = np.asarray(s)
@@ -71,7 +84,7 @@ class SharpEdgedGust:
     x0: float = 0.0
 
     def __post_init__(self):
-        _check_gust(self.amplitude)
+        _check_gust(self.amplitude, self.start, self.x0)
 
     def vertical(self, s):
         s = np.asarray(s)
@@ -92,7 +105,7 @@ class HarmonicGust:
     x0: float = 0.0
 
     def __post_init__(self):
-        _check_gust(self.amplitude, wavelength=self.wavelength)
+        _check_gust(self.amplitude, self.start, self.x0, wavelength=self.wavelength)
 
     def vertical(self, s):
         s = np.asarray(s)
@@ -114,10 +127,12 @@ class SpeedRamp:
     start: float = 0.0
 
     def __post_init__(self):
-        if not self.duration > 0:
-            raise InputError("ramp.duration", f"must be > 0, got {self.duration}", value=self.duration)
-        if not self.final_speed > 0:
-            raise InputError("ramp.final_speed", f"must be > 0, got {self.final_speed}", value=self.final_speed)
+        if not (_real(self.duration) and self.duration > 0 and math.isfinite(self.duration)):
+            raise InputError("ramp.duration", f"must be > 0 and finite, got {self.duration}", value=self.duration)
+        if not (_real(self.final_speed) and self.final_speed > 0 and math.isfinite(self.final_speed)):
+            raise InputError("ramp.final_speed", f"must be > 0 and finite, got {self.final_speed}",
+                             value=self.final_speed)
+        _check_finite("ramp.start", self.start, "s")
 
 
 # ---- root pitch ------------------------------------------------------------------------------
@@ -145,6 +160,11 @@ class HarmonicPitch(RootPitch):
     frequency_hz: float
     phase_deg: float = 0.0
 
+    def __post_init__(self):
+        _check_finite("pitch.amplitude_deg", self.amplitude_deg, "deg")
+        _check_finite("pitch.frequency_hz", self.frequency_hz, "Hz")
+        _check_finite("pitch.phase_deg", self.phase_deg, "deg")
+
     def _w(self):
         return 2 * math.pi * self.frequency_hz, math.radians(self.amplitude_deg), math.radians(self.phase_deg)
 
@@ -170,8 +190,10 @@ class MexicanHatPitch(RootPitch):
     width: float = 15.0  # tw, s
 
     def __post_init__(self):
-        if not self.width > 0:
-            raise InputError("pitch.width", f"must be > 0, got {self.width}", value=self.width)
+        _check_finite("pitch.amplitude_deg", self.amplitude_deg, "deg")
+        _check_finite("pitch.center", self.center, "s")
+        if not (_real(self.width) and self.width > 0 and math.isfinite(self.width)):
+            raise InputError("pitch.width", f"must be > 0 and finite, got {self.width}", value=self.width)
 
     def _tau(self, t):
         return (t - self.center) / self.width, math.radians(self.amplitude_deg)
