@@ -9,7 +9,28 @@ import math
 
 import numpy as np
 
+from flexwing.errors import InputError
+from flexwing.plot.common import check_file, require
+
 _LABEL = {"cl": "$C_L$", "cd": "$C_D$", "cm": "$C_M$"}
+_POLAR = ("cl", "cd", "cm", "cl_fs", "f_st", "CLa", "alpha0", "data_range", "analytic", "name")
+_SECTION = ("t", "alpha_deg", "cl", "cd", "cm", "airfoil", "last_cycle")
+
+
+def _polar(polar, key: str = "polar") -> None:
+    require(polar, _POLAR, "a Polar", key=key,
+            hint="flexwing.aero.polar.load_polar(name or file), e.g. load_polar('naca0012')")
+
+
+#: the other time series of a section run that can be drawn as a ``coefficient`` (not over a polar)
+_CHANNELS = ("alpha_34_deg", "alpha_E_deg")
+
+
+def _coefficient(coefficient, polar: bool) -> None:
+    allowed = tuple(_LABEL) + (() if polar else _CHANNELS)
+    if not (isinstance(coefficient, str) and coefficient in allowed):
+        raise InputError("coefficient", f"must be {', '.join(repr(a) for a in allowed[:-1])} or {allowed[-1]!r}, "
+                         f"not {coefficient!r}", value=coefficient)
 
 
 def _axes(ax):
@@ -23,6 +44,18 @@ def _axes(ax):
 def plot_polar(polar, ax=None, *, quantity: str = "separation", alpha_range_deg=(-30.0, 30.0), n: int = 1201):
     """The static polar.  ``quantity``: ``"cl"``, ``"cd"``, ``"cm"``, or ``"separation"`` (seed
     Fig. 3: CL_st, the attached line CLa (alpha - alpha0), CL_fs and f_st)."""
+    _polar(polar)
+    if not (isinstance(quantity, str) and (quantity == "separation" or quantity in _LABEL)):
+        raise InputError("quantity", f"must be 'separation', 'cl', 'cd' or 'cm', not {quantity!r}", value=quantity)
+    try:
+        lo, hi = (float(v) for v in alpha_range_deg)
+    except (TypeError, ValueError):
+        lo = hi = math.nan
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise InputError("alpha_range_deg", f"need two finite angles (deg), got {alpha_range_deg!r}",
+                         value=alpha_range_deg)
+    if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 2):
+        raise InputError("n", f"the number of angles must be a whole number >= 2, got {n!r}", value=n)
     ax = _axes(ax)
     a_deg = np.linspace(alpha_range_deg[0], alpha_range_deg[1], n)
     a = np.radians(a_deg)
@@ -36,8 +69,6 @@ def plot_polar(polar, ax=None, *, quantity: str = "separation", alpha_range_deg=
     elif quantity in _LABEL:
         ax.plot(a_deg, getattr(polar, quantity)(a), "k-", label=polar.name)
         ax.set_ylabel(_LABEL[quantity])
-    else:
-        raise ValueError(f"quantity must be 'separation', 'cl', 'cd' or 'cm', not {quantity!r}")
     lo, hi = (math.degrees(v) for v in polar.data_range)
     if not polar.analytic and (lo > alpha_range_deg[0] or hi < alpha_range_deg[1]):
         ax.axvspan(max(lo, alpha_range_deg[0]), min(hi, alpha_range_deg[1]), color="0.93", zorder=0,
@@ -53,6 +84,10 @@ def plot_polar(polar, ax=None, *, quantity: str = "separation", alpha_range_deg=
 def plot_section_loops(result, ax=None, *, coefficient: str = "cl", static: bool = True, polar=None,
                        label: str | None = None):
     """Dynamic loop C(alpha) of the last cycle over the static curve (seed Fig. 4 style)."""
+    require(result, _SECTION, "a section run (run_section)")
+    _coefficient(coefficient, polar=static)
+    if static and polar is not None:
+        _polar(polar)
     ax = _axes(ax)
     r = result.last_cycle()
     if static:
@@ -85,6 +120,8 @@ def plot_section_history(result, ax=None, *, coefficient: str = "cl", normalize:
                          label: str | None = None):
     """C(t) (seed Fig. 5 style); ``normalize`` divides by the value at t = 0 (unless that value
     is too close to zero for the ratio to mean anything)."""
+    require(result, _SECTION, "a section run (run_section)")
+    _coefficient(coefficient, polar=False)
     ax = _axes(ax)
     y = np.asarray(getattr(result, coefficient))
     normalize = normalize and abs(y[0]) > 0.1 * np.max(np.abs(y))
@@ -102,6 +139,7 @@ def plot_section_history(result, ax=None, *, coefficient: str = "cl", normalize:
 
 def plot_section_input(result, ax=None, *, normalize: bool = False, label: str | None = None):
     """The pitch input alpha(t) [deg] (or alpha(t)/alpha(0))."""
+    require(result, _SECTION, "a section run (run_section)")
     ax = _axes(ax)
     y = result.alpha_deg / result.alpha_deg[0] if normalize else result.alpha_deg
     ax.plot(result.t, y, label=label)
@@ -124,7 +162,16 @@ def save_section_figure(results, path, *, kind: str = "auto", polar=None):
     histories otherwise (``kind="history"``).  Returns the path."""
     from flexwing.plot.common import new_figure, save
 
+    check_file(path, key="path")
     results = list(results) if isinstance(results, (list, tuple)) else [results]
+    if not results:
+        raise InputError("results", "no section run to draw")
+    for r in results:
+        require(r, _SECTION + ("periodic",), "section runs (run_section)", key="results")
+    if kind not in ("auto", "loops", "history"):
+        raise InputError("kind", f"must be 'auto', 'loops' or 'history', not {kind!r}", value=kind)
+    if polar is not None:
+        _polar(polar)
     if kind == "auto":
         kind = "loops" if all(r.periodic for r in results) else "history"
     fig = new_figure(figsize=(13, 4), layout="constrained")
@@ -147,6 +194,8 @@ def save_polar_figure(polar, path):
     """Four panels: the separation quantities (seed Fig. 3) and CL, CD, CM over +-180 deg."""
     from flexwing.plot.common import new_figure, save
 
+    check_file(path, key="path")
+    _polar(polar)
     fig = new_figure(figsize=(11, 8), layout="constrained")
     axes = fig.subplots(2, 2)
     plot_polar(polar, axes[0, 0], quantity="separation")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 from flexwing.errors import InputError
-from flexwing.plot.common import axes, finish
+from flexwing.plot.common import axes, check_file, finish
 
 QUANTITIES = {"amplitude_twist_deg": ("tip twist amplitude (deg)", 1.0),
               "amplitude_flap": ("tip flap amplitude (mm)", 1e3)}
@@ -56,6 +56,7 @@ def plot_branch(result, ax=None, marching=None, *, quantity: str = "amplitude_tw
     ``marching``: time-marching limit cycles to draw on top.  Returns the Axes."""
     if quantity not in QUANTITIES:
         raise InputError("quantity", f"unknown quantity {quantity!r}", value=quantity, hint=", ".join(QUANTITIES))
+    check_file(file)
     label, scale = QUANTITIES[quantity]
     fig, ax_ = axes(ax)
     created = ax is None

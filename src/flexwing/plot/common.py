@@ -7,7 +7,9 @@ interactive session) the figure is made through pyplot instead, so that it shows
 
 Every plot function of :mod:`flexwing.plot` has the form ``f(result, *, ax=None, file=None,
 **options)`` and returns its Axes (a Figure for multi-panel plots); ``file`` saves a PNG (or an
-SVG when the name ends in ``.svg``; ``svg=True`` writes both).
+SVG or a PDF when the name ends in ``.svg`` or ``.pdf``; ``svg=True`` writes both); any other
+suffix is refused before anything is drawn (:func:`check_file`), and a missing folder of
+``file`` is created, as every file flexwing writes (:mod:`flexwing.io.atomic`).
 
 Reference values (:func:`benchmark`) are those published for the shipped benchmark wings,
 recognised from their structural data (not from their titles): the seed paper's Table 1 and
@@ -17,9 +19,12 @@ flutter speeds for the Tang & Dowell wing, Patil-Hodges-Cesnik and Goland flutte
 from __future__ import annotations
 
 import math
+import numbers
 import sys
+from os import PathLike
 from pathlib import Path
 
+from flexwing.errors import InputError
 from flexwing.io.atomic import replacing
 
 SEED = "Arena, Lacarbonara & Marzocca 2011"
@@ -110,12 +115,43 @@ def axes(ax=None, *, figsize=(6.4, 4.8), projection=None):
     return fig, fig.add_subplot(1, 1, 1, projection=projection)
 
 
+def check_file(file, key: str = "file") -> None:
+    """``file`` is None or the name of a figure: ``.png``, ``.svg`` or ``.pdf`` (the command
+    line's ``--plot`` formats), or no suffix for a PNG.  Checked before anything is drawn."""
+    if file is None:
+        return
+    from flexwing.commands._common import FIGURE_SUFFIXES
+
+    if not isinstance(file, (str, PathLike)) or not str(file).strip():
+        raise InputError(key, f"need a file name, got {file!r}", value=file, hint="e.g. figure.png")
+    suffix = Path(file).suffix.lower()
+    if suffix and suffix not in FIGURE_SUFFIXES:
+        raise InputError(key, f"cannot write a figure as {suffix}", value=str(file),
+                         hint="give a file name ending in " + ", ".join(FIGURE_SUFFIXES))
+
+
+def require(result, attributes, what: str, key: str = "result", hint: str | None = None) -> None:
+    """``result`` must have ``attributes`` (a result of the kind ``what``), else an InputError."""
+    missing = [a for a in attributes if not hasattr(result, a)]
+    if missing:
+        raise InputError(key, f"need {what}, got {type(result).__name__} (it has no {missing[0]!r})",
+                         value=type(result).__name__, hint=hint)
+
+
+def check_amplitude(amplitude, key: str = "amplitude") -> None:
+    """A drawing amplitude: None (automatic) or a finite number."""
+    if amplitude is not None and not (isinstance(amplitude, numbers.Real) and not isinstance(amplitude, bool)
+                                      and math.isfinite(amplitude)):
+        raise InputError(key, f"must be a finite number (or None for automatic), got {amplitude!r}", value=amplitude)
+
+
 def save(fig, file, *, svg: bool = False, dpi: int = 150) -> list[Path]:
     """Save ``fig`` to ``file`` (PNG, or SVG by its suffix; ``svg=True`` also writes an SVG
     beside the PNG), each through a temporary file renamed into place, without dates: the same
     figure gives the same bytes.  Returns the paths."""
     if file is None:
         return []
+    check_file(file)
     import matplotlib
 
     path = Path(file)

@@ -13,9 +13,15 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.errors import InputError
-from flexwing.plot.common import axes, benchmark, branch_colours, finish, new_figure, reference_style
+from flexwing.plot.common import (
+    axes, benchmark, branch_colours, check_file, finish, new_figure, reference_style, require,
+)
 
 __all__ = ["plot_flutter_u0", "plot_root_locus", "plot_store_sweep", "plot_vg"]
+
+
+#: what the V-g and root-locus plots read of a flutter result
+_FLUTTER = ("speeds", "branches", "frequency_hz", "damping_ratio", "oscillatory", "branch_labels", "flutter_speed")
 
 
 def _case_of(result, case=None):
@@ -52,14 +58,20 @@ def _select(result, branches, n_branches: int, include_real: bool) -> list[int]:
     labels = result.branch_labels()
     osc = result.oscillatory
     if branches is not None:
+        if isinstance(branches, (str, int, np.integer)) or not hasattr(branches, "__iter__"):
+            raise InputError("branches", f"need a list of branch labels or indices, got {branches!r}", value=branches,
+                             hint="e.g. branches=['twist 1'] or branches=[0, 2]")
         out = []
         for b in branches:
             if isinstance(b, str):
                 if b not in labels:
                     raise InputError("branches", f"no branch {b!r}", hint="branches: " + ", ".join(labels))
                 out.append(labels.index(b))
-            else:
+            elif isinstance(b, (int, np.integer)) and not isinstance(b, bool) and 0 <= b < len(labels):
                 out.append(int(b))
+            else:
+                raise InputError("branches", f"no branch {b!r}: a label or an index from 0 to {len(labels) - 1}",
+                                 value=b, hint="branches: " + ", ".join(labels))
         return out
     f0 = result.frequency_hz[0]
     order = [j for j in np.argsort(f0, kind="stable") if osc[j]][:n_branches]
@@ -130,8 +142,11 @@ def plot_vg(result, *, ax=None, file=None, branches=None, n_branches: int = 6, d
     flutter and divergence speeds are marked, and the published ones for a benchmark wing.
     ``ax`` may be a pair of Axes.  Returns the Figure.
     """
+    require(result, _FLUTTER, "a flutter result (flutter_sweep)")
+    check_file(file)
     if damping not in ("ratio", "growth"):
         raise InputError("damping", f"must be 'ratio' or 'growth', got {damping!r}")
+    sel = _select(result, branches, n_branches, include_real=damping == "growth")
     case = _case_of(result, case)
     created = ax is None
     if ax is None:
@@ -141,7 +156,6 @@ def plot_vg(result, *, ax=None, file=None, branches=None, n_branches: int = 6, d
         axs = list(ax)
         fig = axs[0].figure
     U = result.speeds
-    sel = _select(result, branches, n_branches, include_real=damping == "growth")
     labels = result.branch_labels()
     osc = result.oscillatory
     colours = branch_colours(len(sel))
@@ -209,11 +223,13 @@ def plot_root_locus(result, *, ax=None, file=None, branches=None, n_branches: in
     star.  ``all_eigenvalues`` adds every computed eigenvalue in grey.  Returns the Axes."""
     import matplotlib
 
+    require(result, _FLUTTER, "a flutter result (flutter_sweep)")
+    check_file(file)
+    sel = _select(result, branches, n_branches, include_real=False)
     case = _case_of(result, case)
     created = ax is None
     fig, ax = axes(ax, figsize=figsize)
     U = result.speeds
-    sel = _select(result, branches, n_branches, include_real=False)
     labels = result.branch_labels()
     cmap = matplotlib.colormaps["viridis"]
     norm = matplotlib.colors.Normalize(U.min(), U.max() if U.max() > U.min() else U.min() + 1)
@@ -268,6 +284,7 @@ def plot_store_sweep(doc, *, ax=None, file=None, kinds=None, log: bool = True, r
     rows = doc.get("store_sweep") if isinstance(doc, dict) else None
     if not rows:
         raise InputError("doc", "not a store sweep document (no 'store_sweep' rows)")
+    check_file(file)
     created = ax is None
     fig, ax = axes(ax, figsize=figsize)
     lines: dict[tuple[str, int], list[tuple[float, float]]] = {}
@@ -317,6 +334,7 @@ def plot_flutter_u0(doc, *, ax=None, file=None, case=None, svg: bool = False, ti
     rows = doc.get("u0_sweep") if isinstance(doc, dict) else None
     if not rows:
         raise InputError("doc", "not a flutter-versus-U0 document (no 'u0_sweep' rows)")
+    check_file(file)
     created = ax is None
     fig, ax = axes(ax, figsize=figsize)
     u0 = [r["u0"] for r in rows]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flexwing.plot.common import finish, new_figure
+from flexwing.plot.common import check_file, finish, new_figure, require
 
 __all__ = ["plot_gust_response", "plot_gust_psd", "plot_tuned_gust"]
 
@@ -22,6 +22,9 @@ def plot_gust_response(result, *, file=None, case=None, svg: bool = False):
     vertical sine gust, against frequency.  Returns the Figure."""
     from flexwing.results.gust import OUTPUTS
 
+    require(result, ("frequencies_hz", "magnitude", "phase_deg", "speed", "approach"),
+            "a gust frequency response (gust_response)")
+    check_file(file)
     fig = new_figure(figsize=(9.0, 6.4))
     f = result.frequencies_hz
     for i, name in enumerate(_PANELS):
@@ -48,6 +51,8 @@ def plot_gust_psd(result, *, file=None, case=None, svg: bool = False):
     with each output's rms and N0 in the legend.  Returns the Figure."""
     from flexwing.results.gust import OUTPUTS
 
+    require(result, ("frequencies_hz", "turbulence", "speed", "approach"), "a gust frequency response (gust_response)")
+    check_file(file)
     t = result.turbulence
     if t is None:
         from flexwing.errors import InputError
@@ -77,6 +82,8 @@ def plot_tuned_gust(result, *, file=None, case=None, svg: bool = False):
     the gradient H of one-minus-cosine gusts, the critical gradient marked.  Returns the Figure."""
     from flexwing.results.gust import OUTPUTS
 
+    require(result, ("gradients", "peaks", "troughs", "critical", "speed", "approach"), "tuned gusts (tuned_gust)")
+    check_file(file)
     fig = new_figure(figsize=(9.0, 6.4))
     H = result.gradients
     for i, name in enumerate(_PANELS):

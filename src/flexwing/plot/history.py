@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.errors import InputError
-from flexwing.plot.common import finish, new_figure
+from flexwing.plot.common import check_file, finish, new_figure, require
 
 __all__ = ["plot_bifurcation", "plot_history"]
 
@@ -14,6 +14,9 @@ __all__ = ["plot_bifurcation", "plot_history"]
 def plot_history(hist, *, file=None, loads: bool = True, case=None, svg: bool = False, title: str | None = None):
     """Tip flap displacement and twist versus time (and the root bending moment and torque with
     ``loads``); the end of the run is marked when it stopped short.  Returns the Figure."""
+    require(hist, ("t", "tip_displacement", "tip_twist_deg", "converged", "speed", "model")
+            + (("root_loads",) if loads else ()), "a time history (simulate)", key="hist")
+    check_file(file)
     t = np.asarray(hist.t)
     panels = [("tip flap displacement uz (m)", hist.tip_displacement[:, 2]),
               ("tip twist (deg, nose-up)", hist.tip_twist_deg)]
@@ -44,8 +47,10 @@ def plot_bifurcation(res, *, ax=None, file=None, case=None, svg: bool = False, t
     did not reach its end is a red cross at zero.  Returns the Axes."""
     from flexwing.plot.common import axes
 
+    require(res, ("points", "up", "down"), "a bifurcation sweep (bifurcation_sweep)", key="res")
     if not res.points:
         raise InputError("result", "no run to draw")
+    check_file(file)
     created = ax is None
     fig, ax = axes(ax, figsize=(6.4, 4.4))
     for pts, style, label in ((res.up, "o-", "speed up"), (res.down, "s--", "speed down")):

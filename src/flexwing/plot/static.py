@@ -9,21 +9,42 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.errors import InputError
-from flexwing.plot.common import branch_colours, finish, new_figure
+from flexwing.plot.common import branch_colours, check_file, finish, new_figure
 
 __all__ = ["plot_path", "plot_spanwise"]
+
+
+_STATIC = ("speed", "converged", "tip_displacement", "tip_twist_deg", "linear_structure")
+
+
+def _path_list(v, where: str) -> list:
+    """The equilibria of one path: a list (or tuple) of static results."""
+    try:
+        if isinstance(v, (str, bytes)) or hasattr(v, "speed"):  # one result, not a path of them
+            raise TypeError
+        v = list(v)
+    except TypeError:
+        raise InputError("path", f"{where}need a list of StaticResult (an equilibrium path of static_path), got a "
+                         f"{type(v).__name__}", value=type(v).__name__,
+                         hint="plot_path([result]) for one equilibrium; plot_spanwise or plot_wing draw one") from None
+    for r in v:
+        if not all(hasattr(r, a) for a in _STATIC):
+            raise InputError("path", f"{where}need StaticResult equilibria, got a {type(r).__name__}",
+                             value=type(r).__name__)
+    return v
 
 
 def _series(path) -> dict:
     """{label: [StaticResult, ...]} from a list of results or a mapping of labelled lists."""
     if isinstance(path, dict):
-        out = {str(k): list(v) for k, v in path.items()}
+        out = {str(k): _path_list(v, f"{k!r}: ") for k, v in path.items()}
     else:
-        path = list(path)
+        path = _path_list(path, "")
         lab = "linear structure" if path and path[0].linear_structure else "nonlinear structure"
         out = {lab: path}
-    if not out or not any(out.values()):
-        raise InputError("path", "no equilibrium to draw")
+    if not out or not all(out.values()):
+        empty = next((k for k, v in out.items() if not v), None)
+        raise InputError("path", "no equilibrium to draw" + (f" in {empty!r}" if empty and len(out) > 1 else ""))
     return out
 
 
@@ -37,9 +58,13 @@ def plot_path(path, *, ax=None, file=None, quantities=("tip_uz", "tip_twist_deg"
     ``tip_twist_deg``.  Points that did not converge are drawn as crosses and not joined.
     ``ax`` may be a sequence of Axes, one per quantity.  Returns the Figure.
     """
+    check_file(file)
     series = _series(path)
     names = {"tip_ux": ("tip displacement $u_x$ (m)", 0), "tip_uy": ("tip displacement $u_y$ (m)", 1),
              "tip_uz": ("tip displacement $u_z$ (m)", 2), "tip_twist_deg": ("tip twist (deg, nose-up)", None)}
+    if isinstance(quantities, str) or not len(quantities):
+        raise InputError("quantities", f"need a sequence of one or more quantities, got {quantities!r}",
+                         value=quantities, hint="choose among " + ", ".join(names))
     for q in quantities:
         if q not in names:
             raise InputError("quantities", f"unknown quantity {q!r}", hint="choose among " + ", ".join(names))
@@ -82,6 +107,7 @@ def plot_spanwise(result, *, ax=None, file=None, svg: bool = False, title: str |
     """Spanwise distributions of one equilibrium or of each along a path: vertical and
     chordwise displacement, elastic twist and, when the wing flies, the strips' angle of
     attack and lift coefficient.  ``ax``: a sequence of Axes, one per panel.  Returns the Figure."""
+    check_file(file)
     results = list(result) if isinstance(result, (list, tuple)) else [result]
     if not results:
         raise InputError("result", "nothing to draw")
@@ -143,6 +169,7 @@ def plot_trim_path(path, *, file=None, reference=None, svg: bool = False, title:
     ``path`` is the list of :class:`~flexwing.results.trim.TrimResult` of ``trim_path`` or a
     ``{label: path}`` mapping (flexible and rigid); ``reference`` an optional ``{label: (speeds,
     alpha_deg)}`` of published points drawn as markers.  Returns the Figure."""
+    check_file(file)
     series = path if isinstance(path, dict) else {"": path}
     first = next(iter(series.values()))
     controls = [n for n in first[0].controls if any(n in r.trimmed for r in first)]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from flexwing.errors import InputError
-from flexwing.plot.common import branch_colours, finish, new_figure
+from flexwing.plot.common import branch_colours, check_file, finish, new_figure
 
 __all__ = ["plot_sweep"]
 
@@ -45,6 +45,7 @@ def _panels(result):
 def plot_sweep(result, *, file=None, case=None, svg: bool = False, title: str | None = None):
     """The outputs of a :class:`~flexwing.studies.sweep.SweepResult` against its first varied key.
     Returns the Figure."""
+    check_file(file)
     panels = _panels(result)
     if not panels:
         raise InputError("result", f"a {result.analysis.get('name', '')} sweep has no numeric output to draw")

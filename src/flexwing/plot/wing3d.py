@@ -20,7 +20,9 @@ import numpy as np
 
 from flexwing.errors import InputError
 from flexwing.io.atomic import replacing
-from flexwing.plot.common import axes, benchmark, finish, mode_label, new_figure
+from flexwing.plot.common import (
+    axes, benchmark, check_amplitude, check_file, finish, mode_label, new_figure, require,
+)
 
 __all__ = ["animate_flutter_mode", "animate_mode", "animate_states", "animate_history", "plot_flutter_mode", "plot_mode", "plot_modes",
            "plot_wing", "section_lines"]
@@ -198,6 +200,7 @@ def plot_wing(result, *, ax=None, file=None, reference: bool = True, ribbon: boo
     ``reference`` draws the undeformed wing in grey; ``scale`` magnifies displacements and
     rotations (noted in the title when not 1).  Returns the 3-D Axes.
     """
+    check_file(file)
     results = list(result) if isinstance(result, (list, tuple)) else [result]
     if not results:
         raise InputError("result", "nothing to draw")
@@ -258,6 +261,7 @@ def _as_result(r, beam, case):
 
 def _modal_beam_state(result, beam=None, case=None):
     """(beam, equilibrium state, case) of a modal result."""
+    require(result, ("modes",), "a modal result (modes)")
     eq = getattr(result, "equilibrium", None)
     beam = beam or getattr(result, "beam", None) or (eq.beam if eq is not None else None)
     case = case or (eq.case if eq is not None else None)
@@ -321,6 +325,8 @@ def plot_mode(result, mode=1, *, ax=None, file=None, beam=None, case=None, ampli
 
     ``mode`` is a number from 1 or a label such as ``"twist 1"``.  Returns the 3-D Axes.
     """
+    check_amplitude(amplitude)
+    check_file(file)
     beam, state, case = _modal_beam_state(result, beam, case)
     m = _pick(result, mode)
     a = mode_amplitude(beam, m.shape) if amplitude is None else float(amplitude)
@@ -347,6 +353,7 @@ def plot_modes(result, *, modes=None, n: int = 6, file=None, beam=None, case=Non
     Titles give each mode's frequency and, for a benchmark wing, the published values (seed
     Table 1 for the Tang & Dowell wing).
     """
+    check_file(file)
     beam, state, case = _modal_beam_state(result, beam, case)
     picks = list(modes) if modes is not None else list(range(1, min(n, len(result.modes)) + 1))
     if not picks:
@@ -373,6 +380,8 @@ def plot_modes(result, *, modes=None, n: int = 6, file=None, beam=None, case=Non
 
 def _flutter_shape(result, beam=None, case=None):
     """(beam, equilibrium state at flutter, case, complex nodal shape with max translation 1)."""
+    require(result, ("flutter_vector", "flutter_equilibrium", "flutter_speed", "approach"),
+            "a flutter result (flutter_sweep)")
     if result.flutter_vector is None:
         raise InputError("result", "no flutter point in this result (no crossing in the speed range)")
     eq = result.flutter_equilibrium
@@ -398,6 +407,8 @@ def plot_flutter_mode(result, *, ax=None, file=None, beam=None, case=None, phase
 
     The shape drawn is ``Re(phi e^{i phase})``.  Returns the 3-D Axes.
     """
+    check_amplitude(amplitude)
+    check_file(file)
     beam, state, case, phi = _flutter_shape(result, beam, case)
     shape = (phi * np.exp(1j * np.deg2rad(phase_deg))).real
     a = mode_amplitude(beam, shape) if amplitude is None else amplitude
@@ -495,6 +506,7 @@ def animate_states(beam, states, *, file, times=None, case=None, fps: int = 15, 
 def animate_mode(result, mode=1, *, file, beam=None, case=None, frames: int = 24, fps: int = 12,
                  amplitude: float | None = None, **options) -> Path:
     """One cycle of a mode shape about its equilibrium, as an animation.  Returns the file."""
+    check_amplitude(amplitude)
     beam, state, case = _modal_beam_state(result, beam, case)
     m = _pick(result, mode)
     a = mode_amplitude(beam, m.shape) if amplitude is None else float(amplitude)
@@ -507,6 +519,7 @@ def animate_mode(result, mode=1, *, file, beam=None, case=None, frames: int = 24
 def animate_flutter_mode(result, *, file, beam=None, case=None, frames: int = 24, fps: int = 12,
                          amplitude: float | None = None, **options) -> Path:
     """One cycle of the flutter mode, Re(phi e^{i omega t}), about the equilibrium at flutter."""
+    check_amplitude(amplitude)
     beam, state, case, phi = _flutter_shape(result, beam, case)
     a = mode_amplitude(beam, phi.real if np.any(phi.real) else phi.imag) if amplitude is None else float(amplitude)
     phases = np.linspace(0.0, 2 * np.pi, frames, endpoint=False)
