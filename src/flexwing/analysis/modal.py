@@ -27,6 +27,18 @@ def nodal_shapes(residual, state, V: np.ndarray) -> tuple[list[np.ndarray], list
     return shapes, dphi
 
 
+def _same_structure(a: Case, b: Case) -> bool:
+    """Whether two cases have one structure (members, joints, clamps, stores, loads, body, the root
+    angle and the gravity): the air, the speed, the damping and the solver apart, which modes in
+    vacuo about a given equilibrium do not read."""
+    def key(c):
+        f = c.flight
+        return (c.members, c.joints, c.clamps, c.stores, c.loads, c.body, f.root_aoa_deg, f.gravity,
+                f.gravity_direction)
+
+    return a is b or key(a) == key(b)
+
+
 def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: StaticResult | None = None) -> ModalResult:
     """The ``n`` lowest natural modes about the static equilibrium of the case.
 
@@ -37,7 +49,6 @@ def solve_modes(case: Case, *, n: int = 10, undeformed: bool = False, about: Sta
     the aerodynamic loads prestress the structure, but their stiffness and damping are left to the
     aeroelastic eigenproblem (:mod:`flexwing.analysis.flutter`).
     """
-    from flexwing.analysis.static import _same_structure
     from flexwing.errors import ConvergenceError, InputError, whole_number
 
     whole_number(n, "n")
