@@ -260,3 +260,12 @@ def test_a_figure_file_must_be_png_svg_or_pdf(tmp_path, flutter, modes, section)
     refused("path", save_polar_figure, load_polar("naca0012"), bad)
     assert not list(tmp_path.iterdir())
     assert save(new_figure(), tmp_path / "ok.PDF") == [tmp_path / "ok.PDF"]
+
+
+def test_run_section_bounds_its_samples():
+    # a step of 1 ns over two cycles asked for 1.3e11 samples (the command line caps its runs the same way)
+    from flexwing.analysis.section import MAX_SAMPLES, HarmonicPitch, run_section
+
+    with pytest.raises(InputError) as err:
+        run_section("naca0012", HarmonicPitch(10, 8, 0.1, cycles=2), dt=1e-9)
+    assert err.value.key == "dt" and f"{MAX_SAMPLES:,}" in str(err.value)

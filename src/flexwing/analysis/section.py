@@ -348,6 +348,10 @@ def _kernel_states(model: AeroModel, motion, t, x0, T_u, U, b, pivot, rtol):
     return sol.y.T
 
 
+#: samples of one run at most (as the command line's time-marching runs)
+MAX_SAMPLES = 10_000_000
+
+
 def run_section(airfoil, motion, *, model: str = "riso", constants: dict | None = None,
                 pivot: float = 0.25, half_chord: float = 0.5, speed: float | None = None,
                 steps_per_cycle: int = 360, dt: float | None = None, method: str = "filter",
@@ -399,6 +403,7 @@ def run_section(airfoil, motion, *, model: str = "riso", constants: dict | None 
                          value=t_end)
     polar = load_polar(airfoil)
     aero = make_model(model, polar, **(constants or {}))
+    dt_given = dt is not None
     if dt is None:
         if period is not None:
             if int(steps_per_cycle) < 8:
@@ -408,6 +413,10 @@ def run_section(airfoil, motion, *, model: str = "riso", constants: dict | None 
             dt = T_u / 20.0
     if not dt > 0:
         raise InputError("dt", "must be positive", value=dt)
+    if t_end / dt > MAX_SAMPLES:  # the inputs and states are held at every sample
+        raise InputError("dt" if dt_given else "steps_per_cycle",
+                         f"{t_end / dt:.3g} time steps is too many (at most {MAX_SAMPLES:,})",
+                         value=dt if dt_given else steps_per_cycle, hint="a longer step, or a shorter motion")
     n = int(round(t_end / dt)) + 1
     t = np.arange(n) * dt
     inp, theta = _inputs(motion, t, T_u, U, half_chord, pivot)
