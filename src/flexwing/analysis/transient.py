@@ -530,7 +530,9 @@ def simulate(
     trim=None,
     scheme: str = GENERALISED_ALPHA,
 ) -> TimeHistory:
-    """March the wing of ``case`` in time at ``speed`` (m/s) from 0 to ``t_end`` (s), step ``dt``.
+    """March the wing of ``case`` in time at ``speed`` (m/s) from 0 to ``t_end`` (s), step ``dt``
+    (a whole number of steps: a ``t_end`` between two is rounded up to the next, as the command
+    line's runs are).
 
     Starts from the static aeroelastic equilibrium at the speed (or ``initial``: the final
     state of an earlier :class:`TimeHistory`, or an :class:`InitialCondition`), plus
