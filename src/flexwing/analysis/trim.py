@@ -20,8 +20,9 @@ variable for the balance along x in level flight; its steady flight at ``speed``
 straight path that climbs or descends, and the **flight path angle gamma** (nose-up positive: a
 climb; a glide descends, gamma < 0) is its trim variable.  The frame of the trim moves with the
 aircraft along its path, the air flowing along +x: in it gravity is turned about the y axis by
-gamma (:func:`path_gravity`), so that it has the component W sin(gamma) along x that balances the
-drag less the thrust (in a glide: sin(-gamma) = D/W, and the glide ratio L/D = 1/tan(-gamma)).
+gamma (:func:`flexwing.model.aircraft.path_gravity`), so that it has the component W sin(gamma)
+along x that balances the drag less the thrust (in a glide: sin(-gamma) = D/W, and the glide
+ratio L/D = 1/tan(-gamma)).
 The residual is linear in gravity, so its tangent along gamma is exact: the residual of the
 derivative of the turned gravity less that of no gravity.  (A steady pull-up without a free
 thrust has no steady path: its balance along x stays open, reported as the imbalance.)  An
@@ -64,6 +65,7 @@ import scipy.sparse as sp
 
 from flexwing.errors import InputError
 from flexwing.model import Case, Solver
+from flexwing.model.aircraft import path_gravity
 from flexwing.numerics import H
 from flexwing.results import StaticResult
 from flexwing.results.trim import TrimResult
@@ -77,18 +79,8 @@ _HELD = (0, 1, 2, 3, 5)
 _PITCH = 4
 
 
-def path_gravity(g, gamma: float) -> np.ndarray:
-    """The gravity vector ``g`` (the case's, m/s^2) in the frame of a flight whose path climbs at
-    ``gamma`` (rad; < 0 descends): turned about the y axis so that a climb gives it the component
-    |g| sin(gamma) along +x, the direction the air flows (for g = (0, 0, -g): (g sin gamma, 0,
-    -g cos gamma))."""
-    g = np.asarray(g, float)
-    c, s = np.cos(gamma), np.sin(gamma)
-    return np.array([c * g[0] - s * g[2], g[1], s * g[0] + c * g[2]])
-
-
 def _path_gravity_rate(g, gamma: float) -> np.ndarray:
-    """d path_gravity / d gamma."""
+    """d path_gravity / d gamma (:func:`flexwing.model.aircraft.path_gravity`)."""
     g = np.asarray(g, float)
     c, s = np.cos(gamma), np.sin(gamma)
     return np.array([-s * g[0] - c * g[2], 0.0, c * g[0] - s * g[2]])

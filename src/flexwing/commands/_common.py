@@ -26,6 +26,7 @@ import numpy as np
 
 from flexwing.errors import InputError
 from flexwing.io.jsontypes import plain
+from flexwing.plot.common import FIGURE_SUFFIXES  # the figure formats of --plot
 
 # ---- limits of the models, shared by the commands --------------------------------------------------
 
@@ -305,9 +306,6 @@ def case_heading(case, args) -> str:
 
 
 # ---- output paths ---------------------------------------------------------------------------------
-
-#: figure formats of --plot (matplotlib writes them all without extra software)
-FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def _probe_folder(folder: Path, key: str, value: str, *, create: bool) -> None:

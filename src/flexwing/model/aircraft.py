@@ -21,6 +21,16 @@ from typing import Optional
 from flexwing.model.case import MemberPoint, Vec3
 
 
+def path_gravity(g, gamma: float) -> tuple[float, float, float]:
+    """The gravity vector ``g`` (the case's, m/s^2) in the axes of a flight whose straight path
+    climbs at ``gamma`` (rad; < 0 descends), the air along +x: turned about the y axis so that a
+    climb gives it the component |g| sin(gamma) along +x (for g = (0, 0, -g): (g sin gamma, 0,
+    -g cos gamma)).  Trim solves a climb or glide in these axes (:mod:`flexwing.analysis.trim`)."""
+    gx, gy, gz = (float(v) for v in g)
+    c, s = math.cos(gamma), math.sin(gamma)
+    return (c * gx - s * gz, gy, s * gx + c * gz)
+
+
 @dataclass(frozen=True)
 class Body:
     """Free flight.  ``reference`` is the point whose attitude is the aircraft's (None: the first

@@ -115,13 +115,15 @@ def axes(ax=None, *, figsize=(6.4, 4.8), projection=None):
     return fig, fig.add_subplot(1, 1, 1, projection=projection)
 
 
+#: the figure formats (matplotlib writes them all without extra software; the command line's --plot)
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
 def check_file(file, key: str = "file") -> None:
     """``file`` is None or the name of a figure: ``.png``, ``.svg`` or ``.pdf`` (the command
     line's ``--plot`` formats), or no suffix for a PNG.  Checked before anything is drawn."""
     if file is None:
         return
-    from flexwing.commands._common import FIGURE_SUFFIXES
-
     if not isinstance(file, (str, PathLike)) or not str(file).strip():
         raise InputError(key, f"need a file name, got {file!r}", value=file, hint="e.g. figure.png")
     suffix = Path(file).suffix.lower()

@@ -64,10 +64,10 @@ class TrimResult:
     @property
     def gravity(self) -> np.ndarray:
         """The gravity vector (m/s^2) in the axes of this flight (turned by the path angle,
-        :func:`flexwing.analysis.trim.path_gravity`): what a residual about this trim applies."""
-        from flexwing.analysis.trim import path_gravity
+        :func:`flexwing.model.aircraft.path_gravity`): what a residual about this trim applies."""
+        from flexwing.model.aircraft import path_gravity
 
-        return path_gravity(self.beam.gravity, np.deg2rad(self.path_angle_deg))
+        return np.array(path_gravity(self.beam.gravity, np.deg2rad(self.path_angle_deg)))
 
     @property
     def glide_ratio(self) -> float | None:

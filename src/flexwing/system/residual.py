@@ -140,7 +140,7 @@ class Residual:
         thrust magnitudes (N, per thrust name), a control input in time or a steady rotation; any
         may be complex (complex-step tangents with respect to them).  ``gravity`` (m/s^2, (3,),
         real) replaces the gravity vector (a path that climbs or descends turns it in the frame of
-        the flight, :func:`flexwing.analysis.trim.path_gravity`); the residual is linear in it."""
+        the flight, :func:`flexwing.model.aircraft.path_gravity`); the residual is linear in it."""
         import copy
 
         out = copy.copy(self)
