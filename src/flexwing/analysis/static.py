@@ -122,6 +122,24 @@ def check_speed(speed, key: str = "speed") -> float:
     return U
 
 
+def check_speeds(speeds, key: str = "speeds"):
+    """The speeds of a path given as an argument: a sequence of one or more finite numbers >= 0
+    (m/s), as a float array; else an InputError naming ``key``."""
+    import numpy as np
+
+    from flexwing.errors import InputError
+
+    try:
+        path = np.asarray(speeds, float)
+    except (TypeError, ValueError):
+        raise InputError(key, "must be a sequence of numbers (m/s)", value=repr(speeds)) from None
+    if path.ndim != 1 or path.size < 1:
+        raise InputError(key, "must be a sequence of one or more speeds (m/s)", value=path.tolist())
+    for U in path:
+        check_speed(U, key)
+    return path
+
+
 def _same_structure(a: Case, b: Case) -> bool:
     """Whether two cases differ at most in their flight speed (the mesh of one serves the other)."""
     from dataclasses import replace
@@ -140,16 +158,7 @@ def static_path(case: Case, speeds, *, linear_structure: bool = False, progress=
     """
     import numpy as np
 
-    from flexwing.errors import InputError
-
-    try:
-        path = np.asarray(speeds, float)
-    except (TypeError, ValueError):
-        raise InputError("speeds", "must be a sequence of numbers (m/s)", value=repr(speeds)) from None
-    if path.ndim != 1 or path.size < 1:
-        raise InputError("speeds", "must be a sequence of one or more speeds (m/s)", value=path.tolist())
-    for U in path:
-        check_speed(U, "speeds")
+    path = check_speeds(speeds)
     results: list[StaticResult] = []
     prev = None
     for U in path:

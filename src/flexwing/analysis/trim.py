@@ -436,12 +436,9 @@ def trim_path(case: Case, speeds, *, load_factor: float = 1.0, rigid: bool = Fal
               **options) -> list[TrimResult]:
     """Trims over ``speeds`` by continuation: each trim starts the next (a failure restarts from
     the undeformed aircraft)."""
-    try:
-        path = np.asarray(speeds, float)
-    except (TypeError, ValueError):
-        raise InputError("speeds", "must be a sequence of numbers (m/s)", value=repr(speeds)) from None
-    if path.ndim != 1 or path.size < 1:
-        raise InputError("speeds", "must be a sequence of one or more speeds (m/s)", value=path.tolist())
+    from flexwing.analysis.static import check_speeds
+
+    path = check_speeds(speeds)
     out: list[TrimResult] = []
     prev = None
     for U in path:
