@@ -481,8 +481,8 @@ def test_a_flexible_glide_is_balanced_and_marching_from_it_stays_on_its_path():
     propeller's line and the elevator it asks for move the drag by a fraction of a per cent), and
     the trimmed glide is an equilibrium of the equations of motion: a second of time marching
     from it (gravity turned by the path angle, as the trim's) leaves the reference point where it
-    was.  Without the turned gravity the drag, nearly 0.5 % of the weight, would slow it by
-    about 0.05 m/s in that second, 2.5 cm of path."""
+    was.  Without the turned gravity the drag, 0.36 % of the weight, would slow it by about
+    0.035 m/s in that second, 1.8 cm of path."""
     from flexwing.analysis.transient import simulate
 
     hale = load_case("hale")
@@ -504,7 +504,7 @@ def test_a_flexible_glide_is_balanced_and_marching_from_it_stays_on_its_path():
 def test_the_modes_about_a_glide_are_linearised_about_its_equilibrium():
     """The flight-dynamic and elastic modes about a glide linearise the residual with the glide's
     turned gravity, which the trimmed glide balances (the residual there is the trim's tolerance,
-    where the level flight's gravity would leave the drag, 0.5 % of the weight, on the reference
+    where the level flight's gravity would leave the drag, 0.36 % of the weight, on the reference
     point).  The glide of the HALE aircraft is shallow (0.3 deg): its phugoid and short period are
     the level flight's within 2 % (Lanchester's phugoid depends on the speed alone; the lift
     differs by 1 - cos(gamma) = 1.4e-5, the elevator by 0.3 deg)."""
