@@ -116,6 +116,13 @@ def test_rigid_trim_and_trim_of_a_clamped_wing_are_refused(hale, hale_trim, wing
     _refused("trim", case=hale, speed=25.0, t_end=0.04, dt=0.02, trim={"alpha_deg": 2.0})
 
 
+def test_a_pull_up_trim_is_refused_as_the_start_of_a_run(hale, hale_trim):
+    # a steady pull-up turns at its pitch rate: a run from its state at rest would start out of it
+    pull = dataclasses.replace(hale_trim, load_factor=1.5, pitch_rate=0.2)
+    err = _refused("trim", case=hale, speed=25.0, t_end=0.04, dt=0.02, trim=pull)
+    assert "pull-up" in str(err)
+
+
 def test_trim_of_a_reloaded_case_at_the_speed_to_round_off_is_used(hale_trim):
     h = flexwing.simulate(_hale(), speed=25.0 * (1 + 1e-12), t_end=0.04, dt=0.02, trim=hale_trim)
     assert h.converged
@@ -167,12 +174,13 @@ def _ic_cases(wing):
         "aero_states": InitialCondition(ref, aero_states=np.zeros((2, 3))),
         "nan aero_states": InitialCondition(ref, aero_states=np.full((6, 4), np.nan)),
         "nan x": InitialCondition(BeamState(nan, ref.p, ref.phi)),
+        "not unit p": InitialCondition(BeamState(ref.x, 2.0 * ref.p, ref.phi)),  # ran with stretched rotations
         "not a state": InitialCondition((ref.x, ref.p)),
     }
 
 
 @pytest.mark.parametrize("which", ["x", "p", "phi", "velocity", "nan velocity", "aero_states", "nan aero_states",
-                                   "nan x", "not a state"])
+                                   "nan x", "not unit p", "not a state"])
 def test_bad_initial_condition_is_refused(wing, which):
     _refused("initial", case=wing, initial=_ic_cases(wing)[which], **RUN)
 

@@ -164,6 +164,10 @@ def _check_trim(trim, case: Case, U: float) -> None:
         raise InputError("trim", "the trim is of the rigid aircraft (rigid=True): its undeformed structure is not "
                          "an equilibrium of the flexible one", value="rigid=True",
                          hint="trim with rigid=False, or leave trim out")
+    if trim.load_factor != 1.0:
+        raise InputError("trim", f"the trim is a steady pull-up (load factor {trim.load_factor:g}): a run from it "
+                         "would start without its pitch rate, out of that equilibrium", value=trim.load_factor,
+                         hint="a trim in straight flight (load factor 1), then a control input for the pull-up")
     if not _same_aircraft(trim.case, case):
         n, m = getattr(trim.beam, "n_node", None), build_beam(case).n_node
         sizes = f" ({n} nodes, the case's {m})" if n != m else ""
@@ -232,6 +236,12 @@ def _check_initial_condition(ic: InitialCondition, beam: BeamModel) -> None:
         if not np.all(np.isfinite(a)):
             raise InputError("initial", f"InitialCondition.{name} holds NaN or Inf", value=name,
                              hint="give finite numbers")
+        if name == "state.p":  # rotations: unit quaternions
+            worst = float(np.abs(np.linalg.norm(a, axis=-1) - 1.0).max()) if a.size else 0.0
+            if worst > 1e-6:
+                raise InputError("initial", f"InitialCondition.state.p must hold unit quaternions (the nodes' "
+                                 f"rotations), its norms are off 1 by up to {worst:.3g}", value=worst,
+                                 hint="normalise them, e.g. p / |p|")
 
 
 def _check_aero_states(X, shape: tuple) -> None:
