@@ -41,6 +41,23 @@ class ConvergenceError(FlexwingError, RuntimeError):
         super().__init__(message)
 
 
+def is_number(value) -> bool:
+    """A real number: an int, a float or a numpy scalar of them, not a bool, text or None."""
+    import numbers
+
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def finite_number(value, key: str, unit: str = "") -> float:
+    """``value`` as a float if it is a finite real number (:func:`is_number`), else an
+    :class:`InputError` naming ``key`` (``unit`` in the message)."""
+    import math
+
+    if not (is_number(value) and math.isfinite(value)):
+        raise InputError(key, f"must be a finite number{f' ({unit})' if unit else ''}, got {value!r}", value=value)
+    return float(value)
+
+
 def whole_number(value, key: str, low: int = 1) -> int:
     """``value`` as an int >= ``low`` (a whole number: an int, not a bool or a float), else an
     :class:`InputError` naming ``key`` (the check of a count given as an argument)."""

@@ -29,7 +29,7 @@ import numpy as np
 
 from flexwing.analysis.modal import nodal_shapes
 from flexwing.analysis.static import solve_static
-from flexwing.errors import ConvergenceError, InputError, whole_number
+from flexwing.errors import ConvergenceError, InputError, is_number, whole_number
 from flexwing.results.flutter import REAL_TOL, Crossing, FlutterResult, SpeedPoint
 from flexwing.model import Case
 from flexwing.numerics import linear_assignment
@@ -64,8 +64,7 @@ class _Evaluator:
                              hint=f"allowed: {', '.join(APPROACHES)}")
         if approach == "incremental" and u0 is None:
             raise InputError("u0", "the incremental approach needs the prestress speed U0", hint="e.g. --u0 20")
-        if u0 is not None and (isinstance(u0, bool) or not isinstance(u0, (int, float, np.floating, np.integer))
-                               or not (np.isfinite(u0) and u0 >= 0)):
+        if u0 is not None and not (is_number(u0) and np.isfinite(u0) and u0 >= 0):
             raise InputError("u0", "the prestress speed U0 must be a finite number >= 0 (m/s)", value=u0)
         if case.is_free:
             raise InputError("case", "a free aircraft has no static equilibrium of its own to analyse about "
@@ -279,8 +278,7 @@ def check_sweep_options(case: Case, n_modes, n_basis, tolerance) -> None:
             raise InputError("n_basis", f"a basis of {n_basis} modes is smaller than the {need} modes "
                              + ("tracked" if need == n_modes else "the case's [damping] ratios damp"),
                              value=n_basis, hint=f"n_basis >= {need}, or None (every unknown)")
-    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float, np.floating, np.integer)) \
-            or not (np.isfinite(tolerance) and tolerance > 0):
+    if not (is_number(tolerance) and np.isfinite(tolerance) and tolerance > 0):
         raise InputError("tolerance", "the refinement tolerance of a crossing must be a finite number > 0 (m/s)",
                          value=tolerance)
 

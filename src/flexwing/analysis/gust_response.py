@@ -36,7 +36,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.integrate import trapezoid
 
-from flexwing.errors import InputError
+from flexwing.errors import InputError, is_number
 from flexwing.results.gust import OUTPUTS, DiscreteGust, GustResponse, TunedGust, Turbulence
 from flexwing.model import Case
 
@@ -45,13 +45,8 @@ TURBULENCE = ("von-karman", "dryden")
 UNDAMPED = 1e-6
 
 
-def _is_number(v) -> bool:
-    """A real number (not a string, None or a bool)."""
-    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
-
-
 def _check_speed(speed) -> None:
-    if not (_is_number(speed) and np.isfinite(speed) and speed > 0):
+    if not (is_number(speed) and np.isfinite(speed) and speed > 0):
         raise InputError("speed", f"a gust response needs a speed > 0 (m/s), got {speed!r}", value=speed)
 
 def gust_spectrum(kind: str, omega, *, speed: float, sigma: float, scale: float) -> np.ndarray:
@@ -64,7 +59,7 @@ def gust_spectrum(kind: str, omega, *, speed: float, sigma: float, scale: float)
         raise InputError("turbulence", f"unknown turbulence spectrum {kind!r}", value=kind,
                          hint="allowed: " + ", ".join(TURBULENCE))
     for name, v in (("sigma", sigma), ("scale", scale), ("speed", speed)):
-        if not (_is_number(v) and np.isfinite(v) and v > 0):
+        if not (is_number(v) and np.isfinite(v) and v > 0):
             raise InputError(name, f"must be a finite number > 0, got {v!r}", value=v)
     x = scale * np.asarray(omega, float) / speed
     base = sigma**2 * scale / (np.pi * speed)
@@ -335,10 +330,10 @@ def tuned_gust(
         raise InputError("gradients_m", f"a gust gradient of {h:g} m is longer than {MAX_GRADIENT:g} m, the "
                          "largest allowed (as on the command line, --tuned-gust)", value=h,
                          hint="the CS-25.341(a) gradients are 9 to 107 m")
-    if not (_is_number(amplitude) and np.isfinite(amplitude) and amplitude != 0):
+    if not (is_number(amplitude) and np.isfinite(amplitude) and amplitude != 0):
         raise InputError("amplitude", f"the gust velocity must be finite and nonzero, got {amplitude!r}",
                          value=amplitude)
-    if not (_is_number(settle_periods) and np.isfinite(settle_periods) and settle_periods > 0):
+    if not (is_number(settle_periods) and np.isfinite(settle_periods) and settle_periods > 0):
         raise InputError("settle_periods", f"must be > 0, got {settle_periods!r}", value=settle_periods)
     _check_speed(speed)
     system = linear_gust_system(case, speed=speed, approach=approach, u0=u0, model=model, n_basis=n_basis)

@@ -28,13 +28,14 @@ def nodal_shapes(residual, state, V: np.ndarray) -> tuple[list[np.ndarray], list
 
 
 def _same_structure(a: Case, b: Case) -> bool:
-    """Whether two cases have one structure (members, joints, clamps, stores, loads, body, the root
-    angle and the gravity): the air, the speed, the damping and the solver apart, which modes in
-    vacuo about a given equilibrium do not read."""
+    """Whether two cases have one structure: they may differ in what modes in vacuo about a given
+    equilibrium do not read (the title, the air and its control surfaces, the speed and the path,
+    the damping, the solver)."""
+    from dataclasses import replace
+
     def key(c):
-        f = c.flight
-        return (c.members, c.joints, c.clamps, c.stores, c.loads, c.body, f.root_aoa_deg, f.gravity,
-                f.gravity_direction)
+        return replace(c, title="", source="", aero=None, controls=(), damping=None, solver=None,
+                       flight=replace(c.flight, speed=0.0, density=0.0, path_angle_deg=0.0))
 
     return a is b or key(a) == key(b)
 

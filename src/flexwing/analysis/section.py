@@ -29,7 +29,6 @@ the seed's times (tw = 15 s, t0 = 100 s) and non-dimensional times coincide.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,26 +37,22 @@ from scipy.signal import lfilter
 
 from flexwing.aero.models import AeroModel, Wagner, RisoDynamicStall, StripInput, make_model
 from flexwing.aero.polar import builtin_names, load_polar
-from flexwing.errors import InputError
+from flexwing.errors import InputError, is_number
 from flexwing.results.section import SectionResult
 
 
 # ---------------------------------------------------------------------------------------------
 # prescribed motions: evaluate(t, T_u) -> (theta, theta_dot, h_dot / U), radians and rad/s
 # ---------------------------------------------------------------------------------------------
-def _is_real(value) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, bool)
-
-
 def _finite(key: str, value, what: str = "") -> None:
     """``value`` must be a finite real number (``what`` says what it is, for the message)."""
-    if not (_is_real(value) and math.isfinite(value)):
+    if not (is_number(value) and math.isfinite(value)):
         raise InputError(key, f"{what + ' ' if what else ''}must be a finite number, got {value!r}", value=value)
 
 
 def _end_time(value) -> None:
     """An explicit end time ``t_end`` (s): None (the motion's default) or finite and > 0."""
-    if value is not None and not (_is_real(value) and math.isfinite(value) and value > 0):
+    if value is not None and not (is_number(value) and math.isfinite(value) and value > 0):
         raise InputError("t_end", f"the end time must be a finite number of seconds > 0 (or None for the "
                          f"default), got {value!r}", value=value)
 
@@ -74,9 +69,9 @@ class HarmonicPitch:
     def __post_init__(self):
         _finite("mean_deg", self.mean_deg, "the mean angle (deg)")
         _finite("amplitude_deg", self.amplitude_deg, "the amplitude (deg)")
-        if not (_is_real(self.k) and math.isfinite(self.k) and self.k > 0):
+        if not (is_number(self.k) and math.isfinite(self.k) and self.k > 0):
             raise InputError("k", f"the reduced frequency must be a finite number > 0, got {self.k!r}", value=self.k)
-        if not (_is_real(self.cycles) and math.isfinite(self.cycles) and float(self.cycles).is_integer()):
+        if not (is_number(self.cycles) and math.isfinite(self.cycles) and float(self.cycles).is_integer()):
             raise InputError("cycles", f"a whole number of cycles, got {self.cycles!r}", value=self.cycles)
         if int(self.cycles) < 1:
             raise InputError("cycles", "at least one cycle", value=self.cycles)
@@ -123,7 +118,7 @@ class MexicanHat:
     def __post_init__(self):
         _finite("mean_deg", self.mean_deg, "the mean angle (deg)")
         _finite("amplitude_deg", self.amplitude_deg, "the amplitude (deg)")
-        if not (_is_real(self.tw) and math.isfinite(self.tw) and self.tw > 0):
+        if not (is_number(self.tw) and math.isfinite(self.tw) and self.tw > 0):
             raise InputError("tw", f"the width tw must be a finite number > 0 (s), got {self.tw!r}", value=self.tw)
         _finite("t0", self.t0, "the centre t0 (s)")
         _end_time(self.t_end)
@@ -187,7 +182,7 @@ class RampPitch:
     def __post_init__(self):
         _finite("initial_deg", self.initial_deg, "the initial angle (deg)")
         _finite("final_deg", self.final_deg, "the final angle (deg)")
-        if not (_is_real(self.duration_s) and math.isfinite(self.duration_s) and self.duration_s > 0):
+        if not (is_number(self.duration_s) and math.isfinite(self.duration_s) and self.duration_s > 0):
             raise InputError("duration", f"the ramp duration must be a finite number > 0 (s), got {self.duration_s!r}",
                              value=self.duration_s)
         _finite("t_start", self.t_start, "the ramp's start (s)")
@@ -366,20 +361,20 @@ def run_section(airfoil, motion, *, model: str = "riso", constants: dict | None 
     if not all(callable(getattr(motion, name, None)) for name in ("evaluate", "duration", "initial")):
         raise InputError("motion", f"not a prescribed motion: {motion!r}", value=motion,
                          hint="HarmonicPitch, HarmonicPlunge, MexicanHat, StepPitch, RampPitch or PitchSeries")
-    if not (_is_real(half_chord) and math.isfinite(half_chord) and half_chord > 0):
+    if not (is_number(half_chord) and math.isfinite(half_chord) and half_chord > 0):
         raise InputError("half_chord", f"must be a finite number > 0 (m), got {half_chord!r}", value=half_chord)
-    if speed is not None and not (_is_real(speed) and math.isfinite(speed) and speed > 0):
+    if speed is not None and not (is_number(speed) and math.isfinite(speed) and speed > 0):
         raise InputError("speed", f"must be a finite number > 0 (m/s), got {speed!r}", value=speed,
                          hint="or None for b / (1 s), so that T_u = 1 s")
     U = half_chord / 1.0 if speed is None else float(speed)
-    if not (_is_real(pivot) and -1.0 <= pivot <= 2.0):
+    if not (is_number(pivot) and -1.0 <= pivot <= 2.0):
         raise InputError("pivot", "chord fraction of the pitch axis, e.g. 0.25", value=pivot)
     if not (isinstance(method, str) and method in ("filter", "kernel")):
         raise InputError("method", "'filter' or 'kernel'", value=method)
-    if not (_is_real(rtol) and math.isfinite(rtol) and rtol > 0):
+    if not (is_number(rtol) and math.isfinite(rtol) and rtol > 0):
         raise InputError("rtol", f"the kernel integration's relative tolerance must be a finite number > 0, "
                          f"got {rtol!r}", value=rtol, hint="e.g. 1e-9")
-    if dt is not None and not (_is_real(dt) and math.isfinite(dt) and dt > 0):
+    if dt is not None and not (is_number(dt) and math.isfinite(dt) and dt > 0):
         raise InputError("dt", f"the time step must be a finite number > 0 (s), got {dt!r}", value=dt,
                          hint="or None for the default")
     T_u = half_chord / U
@@ -390,12 +385,12 @@ def run_section(airfoil, motion, *, model: str = "riso", constants: dict | None 
     if period is not None and not (period > 0 and math.isfinite(period)):
         raise InputError("k", f"the motion's period {period:g} s (b / U = {T_u:g} s) must be a finite number > 0",
                          value=getattr(motion, "k", None))
-    if dt is None and period is not None and not (_is_real(steps_per_cycle) and math.isfinite(steps_per_cycle)
+    if dt is None and period is not None and not (is_number(steps_per_cycle) and math.isfinite(steps_per_cycle)
                                                   and float(steps_per_cycle).is_integer()):
         raise InputError("steps_per_cycle", f"a whole number of steps, at least 8, got {steps_per_cycle!r}",
                          value=steps_per_cycle)
     t_end = motion.duration(T_u)
-    if not (_is_real(t_end) and math.isfinite(t_end) and t_end >= 0):
+    if not (is_number(t_end) and math.isfinite(t_end) and t_end >= 0):
         if isinstance(motion, MexicanHat) and motion.t_end is None:
             raise InputError("t0", f"the Mexican hat centred at t0 = {motion.t0:g} s makes a run of 2 t0 = "
                              f"{t_end:g} s", value=motion.t0, hint="give t0 > 0, or t_end")

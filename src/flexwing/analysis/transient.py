@@ -22,7 +22,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import numbers
 import signal
 import threading
 from dataclasses import dataclass, replace
@@ -31,7 +30,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from flexwing.analysis.excitation import Perturbation, apply_perturbations, strain_consistent  # noqa: F401
-from flexwing.errors import ConvergenceError, InputError, whole_number
+from flexwing.errors import ConvergenceError, InputError, is_number, whole_number
 from flexwing.results.history import InitialCondition, TimeHistory, section_twists
 from flexwing.model import Case
 from flexwing.numerics import blas_threads
@@ -128,7 +127,7 @@ def _as_tuple(x) -> tuple:
 # ---- checks of the arguments (before any work) -------------------------------------------------
 def _check_number(key: str, value) -> None:
     """A real number (not text, a bool or an array), else an InputError naming ``key``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not is_number(value):
         raise InputError(key, f"must be a number, got {type(value).__name__} {value!r}", value=value,
                          hint=f"e.g. {key}=1e-3" if key == "dt" else None)
 

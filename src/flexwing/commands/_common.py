@@ -205,10 +205,12 @@ def parse_range(text: str, key: str, *, minimum: float | None = None, bounds: Bo
         bad = bounds.problem(float(v))
         if bad:
             raise InputError(key, f"every value {bad}", value=text)
-    if not isinstance(vals, Interval) and np.unique(vals).size < vals.size:
+    if not isinstance(vals, Interval):
         u, counts = np.unique(vals, return_counts=True)
-        raise InputError(key, f"the value {u[counts > 1][0]:g} is given {int(counts.max())} times in {text!r}",
-                         value=text, hint="give each value once (a repeated point would be computed again)")
+        if counts.size < vals.size:
+            twice = int(np.flatnonzero(counts > 1)[0])
+            raise InputError(key, f"the value {u[twice]:g} is given {int(counts[twice])} times in {text!r}",
+                             value=text, hint="give each value once (a repeated point would be computed again)")
     if increasing and not isinstance(vals, Interval) and np.any(np.diff(vals) <= 0):
         raise InputError(key, f"the values must increase, got {text!r}", value=text,
                          hint="start:stop:count with start < stop, or a comma list in increasing order")

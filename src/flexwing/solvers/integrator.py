@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import copy
 import math
-import numbers
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
@@ -72,14 +71,11 @@ class IntegratorOptions:
     reuse_tangent: bool = True
 
     def __post_init__(self):
-        from flexwing.errors import InputError, whole_number
+        from flexwing.errors import InputError, is_number, whole_number
 
-        def real(v) -> bool:
-            return isinstance(v, numbers.Real) and not isinstance(v, bool)
-
-        if not (real(self.rho_inf) and 0.0 <= self.rho_inf <= 1.0):
+        if not (is_number(self.rho_inf) and 0.0 <= self.rho_inf <= 1.0):
             raise InputError("rho_inf", f"must be a number in [0, 1], got {self.rho_inf!r}", value=self.rho_inf)
-        if not (real(self.tolerance) and math.isfinite(self.tolerance) and self.tolerance > 0):
+        if not (is_number(self.tolerance) and math.isfinite(self.tolerance) and self.tolerance > 0):
             raise InputError("tolerance", f"must be a finite number > 0, got {self.tolerance!r}", value=self.tolerance)
         for name, least in (("max_iterations", 1), ("refresh_after", 1), ("max_cutbacks", 0)):
             whole_number(getattr(self, name), name, least)

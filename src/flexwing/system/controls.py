@@ -20,17 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from flexwing.errors import InputError
+from flexwing.errors import InputError, finite_number
 
 #: the largest control deflection (deg) of an input, either way
 MAX_DEFLECTION_DEG = 45.0
-
-
-def _check_finite(key: str, value, unit: str) -> None:
-    """``value`` must be a finite number (``unit`` for the message)."""
-    if not (isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-            and math.isfinite(value)):
-        raise InputError(key, f"must be a finite number ({unit}), got {value!r}", value=value)
 
 
 @dataclass(frozen=True)
@@ -39,8 +32,8 @@ class StepInput:
     start: float = 0.0
 
     def __post_init__(self):
-        _check_finite("control.amplitude", self.amplitude_deg, "deg")
-        _check_finite("control.start", self.start, "s")
+        finite_number(self.amplitude_deg, "control.amplitude", "deg")
+        finite_number(self.start, "control.start", "s")
 
     def deflection_deg(self, t: float) -> float:
         return self.amplitude_deg if t >= self.start else 0.0
@@ -55,8 +48,8 @@ class DoubletInput:
     def __post_init__(self):
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise InputError("control.duration", f"must be > 0, got {self.duration}", value=self.duration)
-        _check_finite("control.amplitude", self.amplitude_deg, "deg")
-        _check_finite("control.start", self.start, "s")
+        finite_number(self.amplitude_deg, "control.amplitude", "deg")
+        finite_number(self.start, "control.start", "s")
 
     def deflection_deg(self, t: float) -> float:
         s = t - self.start

@@ -27,30 +27,20 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from flexwing.errors import InputError
+from flexwing.errors import InputError, finite_number, is_number
 
 
 # ---- gusts -----------------------------------------------------------------------------------
-def _real(value) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
-def _check_finite(key: str, value, unit: str) -> None:
-    """``value`` must be a finite number (``unit`` for the message)."""
-    if not (_real(value) and math.isfinite(value)):
-        raise InputError(key, f"must be a finite number ({unit}), got {value!r}", value=value)
-
-
 def _check_gust(amplitude: float, start: float = 0.0, x0: float = 0.0, **lengths: float) -> None:
     """A gust's amplitude, start (s) and front station x0 (m) must be finite and its lengths (m)
     finite and > 0."""
     for name, value in lengths.items():
-        if not (_real(value) and value > 0 and math.isfinite(value)):
+        if not (is_number(value) and value > 0 and math.isfinite(value)):
             raise InputError(f"gust.{name}", f"must be > 0, got {value}", value=value)
-    if not (_real(amplitude) and math.isfinite(amplitude)):
+    if not (is_number(amplitude) and math.isfinite(amplitude)):
         raise InputError("gust.amplitude", "must be finite", value=amplitude)
-    _check_finite("gust.start", start, "s: the time the front passes x0")
-    _check_finite("gust.x0", x0, "m: the chordwise station of the front at the start")
+    finite_number(start, "gust.start", "s: the time the front passes x0")
+    finite_number(x0, "gust.x0", "m: the chordwise station of the front at the start")
 
 
 @dataclass(frozen=True)
@@ -127,12 +117,12 @@ class SpeedRamp:
     start: float = 0.0
 
     def __post_init__(self):
-        if not (_real(self.duration) and self.duration > 0 and math.isfinite(self.duration)):
+        if not (is_number(self.duration) and self.duration > 0 and math.isfinite(self.duration)):
             raise InputError("ramp.duration", f"must be > 0 and finite, got {self.duration}", value=self.duration)
-        if not (_real(self.final_speed) and self.final_speed > 0 and math.isfinite(self.final_speed)):
+        if not (is_number(self.final_speed) and self.final_speed > 0 and math.isfinite(self.final_speed)):
             raise InputError("ramp.final_speed", f"must be > 0 and finite, got {self.final_speed}",
                              value=self.final_speed)
-        _check_finite("ramp.start", self.start, "s")
+        finite_number(self.start, "ramp.start", "s")
 
 
 # ---- root pitch ------------------------------------------------------------------------------
@@ -161,9 +151,9 @@ class HarmonicPitch(RootPitch):
     phase_deg: float = 0.0
 
     def __post_init__(self):
-        _check_finite("pitch.amplitude_deg", self.amplitude_deg, "deg")
-        _check_finite("pitch.frequency_hz", self.frequency_hz, "Hz")
-        _check_finite("pitch.phase_deg", self.phase_deg, "deg")
+        finite_number(self.amplitude_deg, "pitch.amplitude_deg", "deg")
+        finite_number(self.frequency_hz, "pitch.frequency_hz", "Hz")
+        finite_number(self.phase_deg, "pitch.phase_deg", "deg")
 
     def _w(self):
         return 2 * math.pi * self.frequency_hz, math.radians(self.amplitude_deg), math.radians(self.phase_deg)
@@ -190,9 +180,9 @@ class MexicanHatPitch(RootPitch):
     width: float = 15.0  # tw, s
 
     def __post_init__(self):
-        _check_finite("pitch.amplitude_deg", self.amplitude_deg, "deg")
-        _check_finite("pitch.center", self.center, "s")
-        if not (_real(self.width) and self.width > 0 and math.isfinite(self.width)):
+        finite_number(self.amplitude_deg, "pitch.amplitude_deg", "deg")
+        finite_number(self.center, "pitch.center", "s")
+        if not (is_number(self.width) and self.width > 0 and math.isfinite(self.width)):
             raise InputError("pitch.width", f"must be > 0 and finite, got {self.width}", value=self.width)
 
     def _tau(self, t):

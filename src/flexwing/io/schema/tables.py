@@ -137,15 +137,10 @@ def check_polar_file(value: str, path: str) -> str:
         return path
     from flexwing.errors import InputError
 
+    from flexwing.aero.polar import load_polar
+
     try:
-        from flexwing.aero.polar import load_polar as read
-    except ImportError:  # the polar library is not part of this build: the file's layout at least
-        try:
-            from flexwing.aero.polar_io import read_polar_table as read
-        except ImportError:
-            return path
-    try:
-        read(path)
+        load_polar(path)
     except InputError as exc:
         raise problem(f"is not a readable polar: {exc.key}: {exc.message}", value=value, hint=exc.hint) from None
     return path

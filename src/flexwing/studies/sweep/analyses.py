@@ -93,13 +93,13 @@ class Flutter:
         if self.approach == "incremental" and self.u0 is None:
             raise InputError("--u0", "the incremental approach needs the prestress speed U0", hint="e.g. --u0 20")
         from flexwing.analysis.flutter import check_sweep_speeds
-        from flexwing.errors import whole_number
+        from flexwing.errors import is_number, whole_number
 
         check_sweep_speeds(self.speeds, "--speeds")
         whole_number(self.n_modes, "--modes")
-        if isinstance(self.tolerance, bool) or not (np.isfinite(float(self.tolerance)) and self.tolerance > 0):
+        if not (is_number(self.tolerance) and np.isfinite(self.tolerance) and self.tolerance > 0):
             raise InputError("--tolerance", "must be a finite number > 0 (m/s)", value=self.tolerance)
-        if self.u0 is not None and not (np.isfinite(float(self.u0)) and self.u0 >= 0):
+        if self.u0 is not None and not (is_number(self.u0) and np.isfinite(self.u0) and self.u0 >= 0):
             raise InputError("--u0", "must be a finite number >= 0 (m/s)", value=self.u0)
 
     def outputs(self) -> tuple[Output, ...]:
